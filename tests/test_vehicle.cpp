@@ -2,10 +2,12 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <random>
 
 #include "case/reader.h"
 #include "crashsim/vehicle.h"
 #include "tyre/tyre.h"
+#include "vehicle/sincos.h"
 
 using namespace crashsim;
 
@@ -588,4 +590,29 @@ TEST_CASE("guardrail contact forces act on the body: a push at the CG accelerate
   // v = F t / m_total for the whole car; the body sways in roll on its springs, so its own CG velocity
   // differs a little from the whole car's (2 %).
   CHECK(sim.out.velocity_world.y() == doctest::Approx(1000.0 / p.total_mass_kg() * 1.0).epsilon(0.02));
+}
+
+TEST_CASE("sin_cos agrees with the C library to 1 ulp, near multiples of pi/2 too") {
+  const auto ulps = [](double got, double want) {
+    if (got == want) return 0.0;
+    return std::abs(got - want) / (std::nextafter(std::abs(want), INFINITY) - std::abs(want));
+  };
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  double worst = 0;
+  for (int i = 0; i < 200000; ++i) {
+    double x = 0;
+    switch (i % 4) {
+      case 0: x = unit(rng); break;                    // roll and pitch: no reduction
+      case 1: x = 200 * unit(rng); break;              // yaw of a car that spun many turns
+      case 2: x = std::ldexp(unit(rng), -(i % 60)); break;  // tiny angles
+      default: x = (i % 4001 - 2000) * (kPi / 2) + std::ldexp(unit(rng), -(i % 40));  // cancellation
+    }
+    const SinCos r = sin_cos(x);
+    worst = std::max({worst, ulps(r.s, std::sin(x)), ulps(r.c, std::cos(x))});
+  }
+  CHECK(worst <= 1.0);
+  CHECK(sin_cos(0.0).s == 0.0);
+  CHECK(sin_cos(0.0).c == 1.0);
+  CHECK(std::isnan(sin_cos(NAN).s));
 }

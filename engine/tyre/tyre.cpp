@@ -18,6 +18,8 @@ void set_shape(FrictionCurve& c, double a) {
   c.a = a;
   c.e_a = std::exp(-a);
   c.den = 1.0 - (1.0 + a) * c.e_a;
+  c.scale = c.mu_peak / c.den;
+  c.slope0 = c.mu_peak * a * (1.0 - c.e_a) / c.den;
 }
 
 // g(rho_slide) for shape a, and its derivative in a.
@@ -33,10 +35,10 @@ double slide_ratio(double a, double rs, double& dr_da) {
 double FrictionCurve::value(double rho) const {
   rho = std::abs(rho);
   if (rho >= rho_slide) return mu_slide;
-  return mu_peak * (1.0 - std::exp(-a * rho) - a * e_a * rho) / den;
+  return scale * (1.0 - std::exp(-a * rho) - a * e_a * rho);
 }
 
-double FrictionCurve::initial_slope() const { return mu_peak * a * (1.0 - e_a) / den; }
+double FrictionCurve::initial_slope() const { return slope0; }
 
 double FrictionCurve::rising_inverse(double mu) const {
   double lo = 0, hi = 1;  // value() rises monotonically on [0, 1]
@@ -80,6 +82,8 @@ TyreCurves tyre_curves(const SurfaceFriction& f) {
   c.lon = friction_curve(f.mu_long_peak, f.mu_long_slide, rho_slide);
   c.lat_is_lon = f.mu_lat_peak == f.mu_long_peak && f.mu_lat_slide == f.mu_long_slide;
   c.lat = c.lat_is_lon ? c.lon : friction_curve(f.mu_lat_peak, f.mu_lat_slide, rho_slide);
+  c.inv_mu_long_peak = f.mu_long_peak > 0 ? 1.0 / f.mu_long_peak : 0.0;
+  c.inv_mu_lat_peak = f.mu_lat_peak > 0 ? 1.0 / f.mu_lat_peak : 0.0;
   return c;
 }
 
@@ -108,41 +112,45 @@ TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double
                              double relaxation_lat_m, double gravity) {
   const SurfaceFriction& f = curves.friction;
   TyreCoeffs c;
-  const double lp = f.slip_peak, ap = lat_peak;
-  const double rx = s.slip_long / lp, ry = s.tan_slip_angle / ap;
-  const double rho = std::sqrt(rx * rx + ry * ry);
-  if (rho > 1e-12) {
-    // Full slide is where the sliding velocity reaches the contact speed (|physical slip| = 1, a locked
-    // wheel) in every direction: beyond the peak, rho is stretched so that point lands on the curves'
-    // rho_slide. The force direction blends from the normalised slip (right stiffnesses) at the peak to
-    // the physical slip at full slide (a locked wheel's force opposes its sliding velocity).
-    const double rho_slide = curves.lon.rho_slide;
-    const double phys = std::sqrt(s.slip_long * s.slip_long + s.tan_slip_angle * s.tan_slip_angle);
-    const double rho_slide_here = rho / phys;
-    const double t = std::clamp((rho - 1.0) / (rho_slide_here - 1.0), 0.0, 1.0);
-    const double rho_curve = rho <= 1.0 ? rho : 1.0 + (rho - 1.0) * (rho_slide - 1.0) / (rho_slide_here - 1.0);
-    double dx = (1 - t) * rx / rho + t * s.slip_long / phys;
-    double dy = (1 - t) * ry / rho + t * s.tan_slip_angle / phys;
-    const double dn = std::sqrt(dx * dx + dy * dy);
-    dx /= dn;
-    dy /= dn;
+  // Reciprocals first: the force is a long chain of dependent operations, and divisions are its slowest links.
+  const double rho_slide = curves.lon.rho_slide;  // = 1 / slip_peak
+  const double rx = s.slip_long * rho_slide, ry = s.tan_slip_angle / lat_peak;
+  const double rho2 = rx * rx + ry * ry;
+  if (rho2 > 1e-24) {
+    const double rho = std::sqrt(rho2), inv_rho = 1.0 / rho;
+    double dx = rx * inv_rho, dy = ry * inv_rho, rho_curve = rho;
+    if (rho > 1.0) {
+      // Full slide is where the sliding velocity reaches the contact speed (|physical slip| = 1, a locked
+      // wheel) in every direction: beyond the peak, rho is stretched so that point lands on the curves'
+      // rho_slide. The force direction blends from the normalised slip (right stiffnesses) at the peak to
+      // the physical slip at full slide (a locked wheel's force opposes its sliding velocity).
+      const double inv_phys = 1.0 / std::sqrt(s.slip_long * s.slip_long + s.tan_slip_angle * s.tan_slip_angle);
+      const double inv_span = 1.0 / (rho * inv_phys - 1.0);  // 1 / (rho at full slide here - 1)
+      const double t = std::min((rho - 1.0) * inv_span, 1.0);
+      rho_curve = 1.0 + (rho - 1.0) * (rho_slide - 1.0) * inv_span;
+      dx = (1 - t) * dx + t * s.slip_long * inv_phys;
+      dy = (1 - t) * dy + t * s.tan_slip_angle * inv_phys;
+      const double inv_dn = 1.0 / std::sqrt(dx * dx + dy * dy);
+      dx *= inv_dn;
+      dy *= inv_dn;
+    }
     const double mu_lon = curves.lon.value(rho_curve);
     c.fx = -mu_lon * dx;
     c.fy = -(curves.lat_is_lon ? mu_lon : curves.lat.value(rho_curve)) * dy;
   }
-  const double fade = std::max(0.0, 1.0 - s.ref_speed / kLowSpeed_mps);
+  const double fade = std::max(0.0, 1.0 - s.ref_speed * (1.0 / kLowSpeed_mps));
   if (fade > 0) {
     // Critical-ish damping of the body mass (fz / g per unit load) on the tyre's standstill spring.
-    const double kx = curves.lon.initial_slope() / (lp * relaxation_long_m);
-    const double ky = curves.lat.initial_slope() / (ap * relaxation_lat_m);
+    const double kx = curves.lon.initial_slope() * rho_slide / relaxation_long_m;
+    const double ky = curves.lat.initial_slope() / (lat_peak * relaxation_lat_m);
     c.fx -= fade * 2.0 * kLowSpeedDampingRatio * std::sqrt(kx / gravity) * s.slip_vel_long;
     c.fy -= fade * 2.0 * kLowSpeedDampingRatio * std::sqrt(ky / gravity) * s.slip_vel_lat;
   }
   // Never more than the peak-friction ellipse.
   if (f.mu_long_peak <= 0) c.fx = 0;
   if (f.mu_lat_peak <= 0) c.fy = 0;
-  const double ex = f.mu_long_peak > 0 ? c.fx / f.mu_long_peak : 0.0;
-  const double ey = f.mu_lat_peak > 0 ? c.fy / f.mu_lat_peak : 0.0;
+  const double ex = f.mu_long_peak > 0 ? c.fx * curves.inv_mu_long_peak : 0.0;
+  const double ey = f.mu_lat_peak > 0 ? c.fy * curves.inv_mu_lat_peak : 0.0;
   const double e = ex * ex + ey * ey;
   if (e > 1.0) {
     const double k = 1.0 / std::sqrt(e);

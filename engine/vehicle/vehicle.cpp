@@ -9,10 +9,9 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include <Eigen/Cholesky>
-
 #include "crashsim/vehicle.h"
 #include "tyre/tyre.h"
+#include "vehicle/sincos.h"
 
 namespace crashsim {
 
@@ -36,9 +35,17 @@ double side_of(int w) { return (w % 2 == 0) ? 1.0 : -1.0; }  // +1 left (y+), -1
 struct Derived {
   double g = kGravity, L = 2.5;
   std::array<double, 2> axle_x{}, half_track{}, spring_free_len{}, static_tyre_defl{};
-  PerWheel<Vec3> s_node, s_attach;  // body-frame vectors from the CG: contact point, suspension top
+  PerWheel<Vec3> s_node;  // body-frame vectors from the CG to the contact points (suspension tops: + R z)
   std::array<Vec3, 2> s_axle;
   double fz_nominal = 1.0;
+  // The axles and wheel nodes move horizontally with fixed body points: their total mass, first moment and
+  // second moment (sum m s s^T) about the CG in the body frame, rotated per evaluation.
+  double m_h = 0;
+  Vec3 m_s = Vec3::Zero();
+  Mat3 J_s = Mat3::Zero();
+  // Reciprocals, so an evaluation multiplies instead of divides (the divider is the derivative's bottleneck).
+  double inv_sigma_x = 1, inv_sigma_y = 1, inv_spin_inertia = 1, inv_wheel_mass = 1, inv_ax = 1, inv_az = 1;
+  std::array<double, 2> inv_axle_mass{}, inv_axle_roll_inertia{};
 };
 
 Derived derive(const VehicleParams& p, double g) {
@@ -62,17 +69,34 @@ Derived derive(const VehicleParams& p, double g) {
   for (int w = 0; w < kWheels; ++w) {
     const int k = axle_of(w);
     d.s_node[w] = Vec3(d.axle_x[k], side_of(w) * d.half_track[k], -h);
-    d.s_attach[w] = Vec3(d.axle_x[k], side_of(w) * d.half_track[k], -(h - R));
   }
   d.fz_nominal = p.total_mass_kg() * g / kWheels;
+  const auto add_point_mass = [&d](double m, const Vec3& s) {
+    d.m_h += m;
+    d.m_s += m * s;
+    d.J_s += m * s * s.transpose();
+  };
+  for (int k = 0; k < 2; ++k) add_point_mass(p.axle_mass_kg[k], d.s_axle[k]);
+  for (int w = 0; w < kWheels; ++w) add_point_mass(p.wheel_mass_kg, d.s_node[w]);
+  d.inv_sigma_x = 1.0 / p.relaxation_length_long_m;
+  d.inv_sigma_y = 1.0 / p.relaxation_length_m;
+  d.inv_spin_inertia = 1.0 / p.wheel_spin_inertia_kgm2;
+  d.inv_wheel_mass = 1.0 / p.wheel_mass_kg;
+  d.inv_ax = 1.0 / (p.body_mass_kg + d.m_h);
+  d.inv_az = 1.0 / p.body_mass_kg;
+  for (int k = 0; k < 2; ++k) {
+    d.inv_axle_mass[k] = 1.0 / p.axle_mass_kg[k];
+    d.inv_axle_roll_inertia[k] = 1.0 / p.axle_roll_inertia_kgm2[k];
+  }
   return d;
 }
 
 struct Trig {
   double cr, sr, cp, sp, cy, sy;
-  Trig(double roll, double pitch, double yaw)
-      : cr(std::cos(roll)), sr(std::sin(roll)), cp(std::cos(pitch)), sp(std::sin(pitch)), cy(std::cos(yaw)),
-        sy(std::sin(yaw)) {}
+  Trig(double roll, double pitch, double yaw) {
+    const SinCos r = sin_cos(roll), p = sin_cos(pitch), y = sin_cos(yaw);
+    cr = r.c, sr = r.s, cp = p.c, sp = p.s, cy = y.c, sy = y.s;
+  }
 };
 
 Mat3 rotation(const Trig& t) {
@@ -84,10 +108,45 @@ Mat3 rotation(const Trig& t) {
   return R;
 }
 
-Mat3 skew(const Vec3& r) {
-  Mat3 S;
-  S << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-  return S;
+// The inverse of a symmetric positive definite 3x3 S (a mass matrix, well conditioned) by its adjugate: one
+// division, and independent cofactors rather than a chain of pivots.
+Mat3 spd3_inverse(const Mat3& S) {
+  const double c00 = S(1, 1) * S(2, 2) - S(1, 2) * S(1, 2), c01 = S(0, 2) * S(1, 2) - S(0, 1) * S(2, 2);
+  const double c02 = S(0, 1) * S(1, 2) - S(0, 2) * S(1, 1), c11 = S(0, 0) * S(2, 2) - S(0, 2) * S(0, 2);
+  const double c12 = S(0, 1) * S(0, 2) - S(0, 0) * S(1, 2), c22 = S(0, 0) * S(1, 1) - S(0, 1) * S(0, 1);
+  const double inv_det = 1.0 / (S(0, 0) * c00 + S(0, 1) * c01 + S(0, 2) * c02);
+  Mat3 inv;
+  inv << c00, c01, c02, c01, c11, c12, c02, c12, c22;
+  return inv_det * inv;
+}
+
+// The body's 6x6 block of the mass matrix at orientation R, [[A, B], [B^T, D]]: A = diag(m + m_h, m + m_h, m)
+// (the point masses move only horizontally), B = -P [m_r]x, D = I_world + the point masses' second moments.
+struct BodyBlock {
+  double ax = 0, az = 0;
+  Vec3 m_r = Vec3::Zero();            // first moment of the point masses, world
+  Mat3 J = Mat3::Zero(), Iw = Mat3::Zero(), B = Mat3::Zero(), D = Mat3::Zero();  // J = sum m r r^T, world
+};
+
+// M R^T where the product is known to be symmetric (M = R X with X symmetric): the upper triangle, mirrored.
+inline Mat3 symmetric_times_transpose(const Mat3& M, const Mat3& R) {
+  const auto e = [&](int i, int j) { return M(i, 0) * R(j, 0) + M(i, 1) * R(j, 1) + M(i, 2) * R(j, 2); };
+  const double a = e(0, 0), b = e(0, 1), c = e(0, 2), d = e(1, 1), f = e(1, 2), g = e(2, 2);
+  Mat3 out;
+  out << a, b, c, b, d, f, c, f, g;
+  return out;
+}
+
+void body_block(const VehicleParams& p, const Derived& d, const Mat3& R, BodyBlock& b) {
+  b.ax = p.body_mass_kg + d.m_h, b.az = p.body_mass_kg;
+  b.m_r.noalias() = R * d.m_s;
+  b.J = symmetric_times_transpose(R * d.J_s, R);
+  b.Iw = symmetric_times_transpose(R * p.body_inertia_kgm2.asDiagonal(), R);
+  const Vec3& m = b.m_r;
+  b.B << 0, m.z(), -m.y(), -m.z(), 0, m.x(), 0, 0, 0;
+  const Mat3& J = b.J;
+  b.D << J(2, 2), 0, -J(0, 2), 0, J(2, 2), -J(1, 2), -J(0, 2), -J(1, 2), J(0, 0) + J(1, 1);
+  b.D += b.Iw;
 }
 
 // Everything a derivative evaluation needs besides the state vector.
@@ -100,9 +159,14 @@ struct Ctx {
   const PerWheel<bool>& locked;
   std::array<double, 2> steer;  // front left, front right road-wheel angles
   bool frozen_spin = false;     // init: wheel spin and horizontal motion held
-  std::array<double, 2> steer_cos{std::cos(steer[0]), std::cos(steer[1])};
-  std::array<double, 2> steer_sin{std::sin(steer[0]), std::sin(steer[1])};
+  std::array<SinCos, 2> steer_sc{sin_cos(steer[0]), sin_cos(steer[1])};
+  double spin_inertia_per_dt = p.wheel_spin_inertia_kgm2 / dt;
 };
+
+// The brake torque that stops a wheel spinning at omega within one step (against the other torques on it).
+double stopping_torque(const Ctx& c, double omega, double torque_other) {
+  return c.spin_inertia_per_dt * omega + torque_other;
+}
 
 struct WheelEval {
   TerrainSample ground;
@@ -110,14 +174,16 @@ struct WheelEval {
   double xi_rate = 0, gap = 0, load = 0, normal = 0;
   double fx = 0, fy = 0, vx = 0, vy = 0, tyre_defl = 0, tyre_torque = 0, torque_other = 0, brake = 0;
   double ref_speed = 0, lat_peak = 1;  // contact speed for relaxation; tan(slip angle) at peak
+  double spring_len = 0, node_rate = 0;  // suspension length; vertical speed of the bottom node
   bool contact_on = false;
 };
 
 struct Eval {
   PerWheel<WheelEval> w;
   PerWheel<TyreCurveMemo>* curves = nullptr;  // the state's cache
+  BodyBlock body;
   Vec3 accel{0, 0, 0};
-  double rail_force = 0, rail_penetration = 0, energy = 0;
+  double rail_force = 0, rail_penetration = 0;
   StepStatus status = StepStatus::ok;
   int bad_wheel = -1;
 };
@@ -126,20 +192,19 @@ struct Eval {
 // wheel within one step, up to its capacity: no chatter at zero speed; a held wheel stays at exactly zero.
 void spin(const Ctx& c, int w, double omega, WheelEval& we, StateVector& dx) {
   using namespace vs;
-  const double I = c.p.wheel_spin_inertia_kgm2;
   we.torque_other = we.tyre_torque + c.in.drive_torque_Nm[w];
   const double cap = std::max(0.0, c.in.brake_torque_capacity_Nm[w]);
   if (c.locked[w] || c.frozen_spin) {
     we.brake = -we.torque_other;
     dx[kSpinRate + w] = 0;
   } else {
-    we.brake = -std::clamp(I * omega / c.dt + we.torque_other, -cap, cap);
-    dx[kSpinRate + w] = (we.torque_other + we.brake) / I;
+    we.brake = -std::clamp(stopping_torque(c, omega, we.torque_other), -cap, cap);
+    dx[kSpinRate + w] = (we.torque_other + we.brake) * c.d.inv_spin_inertia;
   }
   dx[kSpinAngle + w] = omega;
 }
 
-// dx/dt at x. Fills ev (forces, contact, energy). Returns no_ground when a wheel has no terrain.
+// dx/dt at x. Fills ev (forces, contact). Returns no_ground when a wheel has no terrain.
 StepStatus derivative(const Ctx& c, const StateVector& x, StateVector& dx, Eval& ev) {
   using namespace vs;
   const VehicleParams& p = c.p;
@@ -148,99 +213,96 @@ StepStatus derivative(const Ctx& c, const StateVector& x, StateVector& dx, Eval&
   const Vec3 pos = x.segment<3>(kX), v = x.segment<3>(kU), om = x.segment<3>(kU + 3);
   const Trig tr(x[kRoll], x[kPitch], x[kYaw]);
   const Mat3 R = rotation(tr);
+  body_block(p, d, R, ev.body);
+  const BodyBlock& bb = ev.body;
+  // The body block is solved through its 3x3 Schur complement S = D - B^T A^-1 B (symmetric positive definite
+  // like M); row 2 of B is zero, so A^-1 B needs only the horizontal mass. S depends on the pose alone, so its
+  // inverse is formed here, while the wheels are still being evaluated.
+  const Mat3 AinvB = bb.B * d.inv_ax;
+  const Mat3 S_inv = spd3_inverse(bb.D - bb.B.transpose() * AinvB);
 
   Vec6 Q = Vec6::Zero();  // generalized forces on the body's (v, w)
-  const Mat3 Iw = R * p.body_inertia_kgm2.asDiagonal() * R.transpose();
-  Q.tail<3>() = -om.cross(Iw * om);
+  Q.tail<3>() = -om.cross(bb.Iw * om);
   Q[2] = -p.body_mass_kg * g;
-
-  // Point masses moving horizontally with body points r (world vectors from the CG): their velocity is
-  // P (v + w x r) with P the horizontal projection, so J = P [I, -[r]x]. The sums of J^T J over the
-  // points need only the first and second mass moments; the velocity-product term w x (w x r) is
-  // taken per point.
-  double m_sum = 0, m_zz = 0, m_xz = 0, m_yz = 0, m_hh = 0;
-  Vec3 m_r = Vec3::Zero();
-  auto add_horizontal_mass = [&](double m, const Vec3& r) {
-    m_sum += m;
-    m_r += m * r;
-    m_zz += m * r.z() * r.z();
-    m_xz += m * r.x() * r.z();
-    m_yz += m * r.y() * r.z();
-    m_hh += m * (r.x() * r.x() + r.y() * r.y());
-    Vec3 b = om.cross(om.cross(r));
-    b.z() = 0;
-    Q.head<3>() -= m * b;
-    Q.tail<3>() -= m * r.cross(b);
-  };
+  // Velocity-product forces of the horizontally moving point masses: their velocity is P (v + w x r) with P the
+  // horizontal projection, so each feels -m P (w x (w x r)) = -m P (w (w.r) - r |w|^2) at r; summed over the
+  // points with the moments m_r and J.
+  const double w2 = om.squaredNorm();
+  Vec3 Fc = om.dot(bb.m_r) * om - w2 * bb.m_r;
+  Fc.z() = 0;
+  Q.head<3>() -= Fc;
+  Q.tail<3>() -= (bb.J * om).cross(Vec3(om.x(), om.y(), 0)) + w2 * Vec3(bb.J(1, 2), -bb.J(0, 2), 0);
   auto add_force = [&](const Vec3& F, const Vec3& r) {
     Q.head<3>() += F;
     Q.tail<3>() += r.cross(F);
   };
 
   std::array<double, 2> q_az{}, q_ar{}, len_diff{};
-  PerWheel<double> len{}, len_rate{};
-  PerWheel<Vec3> r_attach;
-  double elastic = 0;
+  PerWheel<double> len_rate{};
+  PerWheel<Vec3> r_node;
   for (int w = 0; w < kWheels; ++w) {
     const int k = axle_of(w);
     const double s = side_of(w), ht = d.half_track[k];
-    r_attach[w] = R * d.s_attach[w];
-    const Vec3& ra = r_attach[w];
+    r_node[w] = R * d.s_node[w];
+    const Vec3 ra = r_node[w] + p.wheel_radius_m * R.col(2);  // suspension top, one wheel radius above the node
     const double z_top = pos.z() + ra.z(), z_top_rate = v.z() + (om.x() * ra.y() - om.y() * ra.x());
     const double z_end = x[kAxleZ[k]] + s * ht * x[kAxleRoll[k]];
     const double z_end_rate = x[kU + kAxleZ[k]] + s * ht * x[kU + kAxleRoll[k]];
-    len[w] = z_top - z_end;
+    ev.w[w].spring_len = z_top - z_end;
     len_rate[w] = z_top_rate - z_end_rate;
-    len_diff[k] += s * len[w];
+    len_diff[k] += s * ev.w[w].spring_len;
   }
   for (int w = 0; w < kWheels; ++w) {
     const int k = axle_of(w);
     const double s = side_of(w), ht = d.half_track[k];
     // Anti-roll bar: U = k_ar/2 * (relative roll)^2 with relative roll = (L_left - L_right) / track.
     const double rel_roll = len_diff[k] / (2 * ht);
-    const double f = p.spring_N_per_m[k] * (d.spring_free_len[k] - len[w]) - p.damper_Ns_per_m[k] * len_rate[w] -
-                     s * p.antiroll_Nm_per_rad[k] * rel_roll / (2 * ht);
-    elastic += 0.5 * p.spring_N_per_m[k] * std::pow(d.spring_free_len[k] - len[w], 2);
-    if (s > 0) elastic += 0.5 * p.antiroll_Nm_per_rad[k] * rel_roll * rel_roll;
-    Q[2] += f;  // the vertical force (0, 0, f) at r_attach and its moment r x (0, 0, f)
-    Q[3] += r_attach[w].y() * f;
-    Q[4] -= r_attach[w].x() * f;
+    const double f = p.spring_N_per_m[k] * (d.spring_free_len[k] - ev.w[w].spring_len) -
+                     p.damper_Ns_per_m[k] * len_rate[w] - s * p.antiroll_Nm_per_rad[k] * rel_roll / (2 * ht);
+    // The vertical force (0, 0, f) at the suspension top and its moment about the CG.
+    const Vec3 ra = r_node[w] + p.wheel_radius_m * R.col(2);
+    Q[2] += f;
+    Q[3] += ra.y() * f;
+    Q[4] -= ra.x() * f;
     q_az[k] -= f;
     q_ar[k] -= s * ht * f;
   }
 
   const double cyaw = tr.cy, syaw = tr.sy;
-  double pe = p.body_mass_kg * g * pos.z(), node_ke = 0;
-  for (int k = 0; k < 2; ++k) {
-    add_horizontal_mass(p.axle_mass_kg[k], R * d.s_axle[k]);
-    pe += p.axle_mass_kg[k] * g * x[kAxleZ[k]];
+  // The wheels in passes (ground, kinematics, tyre forces, loads on the body): each pass has four independent
+  // chains of divisions and square roots that the processor overlaps.
+  for (int w = 0; w < kWheels; ++w) {
+    const Vec3& rn = r_node[w];
+    WheelEval& we = ev.w[w];
+    if (!c.env.terrain->sample(pos.x() + rn.x(), pos.y() + rn.y(), we.ground)) {
+      we.contact = Vec3(pos.x() + rn.x(), pos.y() + rn.y(), x[kNodeZ + w]);
+      ev.bad_wheel = w;
+      return StepStatus::no_ground;
+    }
   }
-
+  PerWheel<Vec3> e1, e2;
+  PerWheel<double> Ft{}, rr{};
+  PerWheel<TyreSlip> ts;
+  PerWheel<const TyreCurves*> curves{};
   for (int w = 0; w < kWheels; ++w) {
     WheelEval& we = ev.w[w];
     const int k = axle_of(w);
     const double s = side_of(w), ht = d.half_track[k];
     const double z_end = x[kAxleZ[k]] + s * ht * x[kAxleRoll[k]];
     const double z_end_rate = x[kU + kAxleZ[k]] + s * ht * x[kU + kAxleRoll[k]];
-    const Vec3 r_node = R * d.s_node[w];
-    add_horizontal_mass(p.wheel_mass_kg, r_node);
-    if (!c.env.terrain->sample(pos.x() + r_node.x(), pos.y() + r_node.y(), we.ground)) {
-      we.contact = Vec3(pos.x() + r_node.x(), pos.y() + r_node.y(), x[kNodeZ + w]);
-      ev.bad_wheel = w;
-      return StepStatus::no_ground;
-    }
+    const Vec3& rn = r_node[w];
     const Vec3& n = we.ground.normal;
-    Vec3 vh = v + om.cross(r_node);
+    Vec3 vh = v + om.cross(rn);
     vh.z() = 0;
     we.xi_rate = -(n.x() * vh.x() + n.y() * vh.y()) / n.z();
     we.gap = x[kNodeZ + w] - we.ground.z;
     // Tyre radial Kelvin-Voigt element between axle end and bottom node; compression positive.
-    double zn = 0, zn_rate = 0, Ft = 0;
+    double zn = 0;
     const auto tyre = [&](double z, double z_rate) {
-      zn = z, zn_rate = z_rate;
+      zn = z, we.node_rate = z_rate;
       we.tyre_defl = p.wheel_radius_m - (z_end - zn);
-      Ft = p.tyre_stiffness_N_per_m * we.tyre_defl + p.tyre_damping_Ns_per_m * (zn_rate - z_end_rate);
-      we.load = Ft + p.wheel_mass_kg * g;  // what the road must carry to hold the node (eq. 4)
+      Ft[w] = p.tyre_stiffness_N_per_m * we.tyre_defl + p.tyre_damping_Ns_per_m * (z_rate - z_end_rate);
+      we.load = Ft[w] + p.wheel_mass_kg * g;  // what the road must carry to hold the node (eq. 4)
     };
     // eq. (4): a node on the road (within the tolerance) is the road point, z_c = xi and z_c' = xi'; it stays
     // there while the road has to push. Otherwise it moves freely from its own coordinates.
@@ -250,62 +312,61 @@ StepStatus derivative(const Ctx& c, const StateVector& x, StateVector& dx, Eval&
       we.contact_on = we.load > 0;
     }
     if (!we.contact_on) tyre(x[kNodeZ + w], x[kU + kNodeZ + w]);
-    elastic += 0.5 * p.tyre_stiffness_N_per_m * we.tyre_defl * we.tyre_defl;
-    pe += p.wheel_mass_kg * g * zn;
-    node_ke += 0.5 * p.wheel_mass_kg * zn_rate * zn_rate;
-    q_az[k] += Ft;
-    q_ar[k] += s * ht * Ft;
-    we.contact = Vec3(pos.x() + r_node.x(), pos.y() + r_node.y(), zn);
+    q_az[k] += Ft[w];
+    q_ar[k] += s * ht * Ft[w];
+    we.contact = Vec3(pos.x() + rn.x(), pos.y() + rn.y(), zn);
+    dx[kNodeZ + w] = we.node_rate;
 
     // Wheel frame on the road's tangent plane.
-    const double cs = w < 2 ? c.steer_cos[w] : 1.0, sn = w < 2 ? c.steer_sin[w] : 0.0;
-    const Vec3 eh(cyaw * cs - syaw * sn, syaw * cs + cyaw * sn, 0);  // heading yaw + steer
-    const Vec3 e1 = (eh - eh.dot(n) * n).normalized();
-    const Vec3 e2 = n.cross(e1);
-    const Vec3 vc(vh.x(), vh.y(), we.xi_rate);  // contact point velocity along the road
-    we.vx = vc.dot(e1);
-    we.vy = vc.dot(e2);
-    const double omega = x[kSpinRate + w], Rw = p.wheel_radius_m;
-    const double slip_vx = we.vx - omega * Rw;
-    const double ref_speed = std::max(std::sqrt(we.vx * we.vx + we.vy * we.vy), std::abs(omega * Rw));
-    we.ref_speed = ref_speed;
-    const double dl = x[kDeflLong + w], dy = x[kDeflLat + w];
-    const double sigma_x = p.relaxation_length_long_m, sigma_y = p.relaxation_length_m;
+    const SinCos st = w < 2 ? c.steer_sc[w] : SinCos{0.0, 1.0};
+    const Vec3 eh(cyaw * st.c - syaw * st.s, syaw * st.c + cyaw * st.s, 0);  // heading yaw + steer
+    const Vec3 t = eh - eh.dot(n) * n, tn = n.cross(t);  // along and across the wheel, unnormalised
+    const Vec3 vc(vh.x(), vh.y(), we.xi_rate);             // contact point velocity along the road
+    const double inv_t = 1.0 / t.norm(), vt = vc.dot(t), vn = vc.dot(tn);
+    e1[w] = inv_t * t;
+    e2[w] = inv_t * tn;
+    we.vx = inv_t * vt;
+    we.vy = inv_t * vn;
+    const double omega_R = x[kSpinRate + w] * p.wheel_radius_m;
+    const double slip_vx = we.vx - omega_R;
+    we.ref_speed = std::max(inv_t * std::sqrt(vt * vt + vn * vn), std::abs(omega_R));
     // Transient slip: first-order deflections, steady state deflection = sigma * slip.
-    dx[kDeflLong + w] = slip_vx - ref_speed * dl / sigma_x;
-    dx[kDeflLat + w] = we.vy - ref_speed * dy / sigma_y;
-
-    TyreSlip ts;
-    ts.slip_long = dl / sigma_x;
-    ts.tan_slip_angle = dy / sigma_y;
-    ts.slip_vel_long = slip_vx;
-    ts.slip_vel_lat = we.vy;
-    ts.ref_speed = ref_speed;
+    ts[w].slip_long = x[kDeflLong + w] * d.inv_sigma_x;
+    ts[w].tan_slip_angle = x[kDeflLat + w] * d.inv_sigma_y;
+    ts[w].slip_vel_long = slip_vx;
+    ts[w].slip_vel_lat = we.vy;
+    ts[w].ref_speed = we.ref_speed;
+    dx[kDeflLong + w] = slip_vx - we.ref_speed * ts[w].slip_long;
+    dx[kDeflLat + w] = we.vy - we.ref_speed * ts[w].tan_slip_angle;
     const double ca = cornering_stiffness_per_load(p, std::max(we.load, 0.0), d.fz_nominal);
-    const TyreCurves& curves = (*ev.curves)[w].get(we.ground.friction);
-    we.lat_peak = lateral_peak_slip(curves, ca);
-    const TyreCoeffs tc = tyre_coefficients(curves, ts, we.lat_peak, sigma_x, sigma_y, g);
+    curves[w] = &(*ev.curves)[w].get(we.ground.friction);
+    we.lat_peak = lateral_peak_slip(*curves[w], ca);
     // Rolling resistance with a smooth sign (0.1 m/s wide): no force at rest, so no creep.
-    const double rr = -p.rolling_resistance * we.vx / std::sqrt(we.vx * we.vx + 0.01);
-
+    rr[w] = -p.rolling_resistance * we.vx / std::sqrt(we.vx * we.vx + 0.01);
+  }
+  PerWheel<TyreCoeffs> tc;
+  for (int w = 0; w < kWheels; ++w)
+    tc[w] = tyre_coefficients(*curves[w], ts[w], ev.w[w].lat_peak, p.relaxation_length_long_m,
+                              p.relaxation_length_m, g);
+  for (int w = 0; w < kWheels; ++w) {
+    WheelEval& we = ev.w[w];
+    const Vec3& n = we.ground.normal;
     we.normal = we.fx = we.fy = 0;
     if (we.contact_on) {
-      const double fxt = tc.fx + rr;
+      const double fxt = tc[w].fx + rr[w], fy = tc[w].fy;
       // Vertical balance of the node: N (n_z + tangential z-part) = load.
-      we.normal = we.load / (n.z() + fxt * e1.z() + tc.fy * e2.z());
-      we.fx = we.normal * tc.fx;
-      we.fy = we.normal * tc.fy;
-      Vec3 Fr = we.normal * (n + fxt * e1 + tc.fy * e2);
+      we.normal = we.load / (n.z() + fxt * e1[w].z() + fy * e2[w].z());
+      we.fx = we.normal * tc[w].fx;
+      we.fy = we.normal * fy;
+      Vec3 Fr = we.normal * (n + fxt * e1[w] + fy * e2[w]);
       Fr.z() = 0;  // the vertical part is the constraint reaction on the node itself
-      add_force(Fr, r_node);
+      add_force(Fr, r_node[w]);
       dx[kU + kNodeZ + w] = 0;
     } else {
-      dx[kU + kNodeZ + w] = (-Ft - p.wheel_mass_kg * g) / p.wheel_mass_kg;
+      dx[kU + kNodeZ + w] = -Ft[w] * d.inv_wheel_mass - g;
     }
-    dx[kNodeZ + w] = zn_rate;
-
-    we.tyre_torque = -we.fx * Rw;
-    spin(c, w, omega, we, dx);
+    we.tyre_torque = -we.fx * p.wheel_radius_m;
+    spin(c, w, x[kSpinRate + w], we, dx);
   }
 
   if (c.env.contact) {
@@ -319,20 +380,9 @@ StepStatus derivative(const Ctx& c, const StateVector& x, StateVector& dx, Eval&
   }
   add_force(-0.5 * c.env.air_density_kg_m3 * p.drag_area_m2 * v.norm() * v, Vec3::Zero());
 
-  // The 6x6 body block [[A, B], [B^T, D]]: A = diag(m + m_h, m + m_h, m) (the point masses move only
-  // horizontally), B = -P [m_r]x, D = I_world + the masses' second moments. Solved through the 3x3 Schur
-  // complement S = D - B^T A^-1 B, which is symmetric positive definite like M.
-  const double ax = p.body_mass_kg + m_sum, az = p.body_mass_kg;
-  Mat3 B = -skew(m_r);
-  B.row(2).setZero();
-  Mat3 D;
-  D << m_zz, 0, -m_xz, 0, m_zz, -m_yz, -m_xz, -m_yz, m_hh;
-  D += Iw;
-  const Mat3 AinvB = B / ax;  // row 2 of B is zero, so A^-1 B needs only the horizontal mass
-  const Mat3 S = D - B.transpose() * AinvB;
   const Vec3 Qv = Q.head<3>(), Qw = Q.tail<3>();
-  const Vec3 Ainv_Qv(Qv.x() / ax, Qv.y() / ax, Qv.z() / az);
-  const Vec3 alpha = S.llt().solve(Qw - B.transpose() * Ainv_Qv);
+  const Vec3 Ainv_Qv(Qv.x() * d.inv_ax, Qv.y() * d.inv_ax, Qv.z() * d.inv_az);
+  const Vec3 alpha = S_inv * (Qw - bb.B.transpose() * Ainv_Qv);
   const Vec3 acc = Ainv_Qv - AinvB * alpha;
   dx.segment<3>(kX) = v;
   // Euler-angle rates from the world angular velocity (ZYX): in the yaw frame w' = (r' c_p, p', y' - r' s_p).
@@ -343,21 +393,40 @@ StepStatus derivative(const Ctx& c, const StateVector& x, StateVector& dx, Eval&
   dx[kYaw] = om.z() + dx[kRoll] * sp;
   dx.segment<3>(kU) = acc;
   dx.segment<3>(kU + 3) = alpha;
-  const Vec3 Bw = B * om;
-  double ke = 0.5 * (ax * (v.x() * v.x() + v.y() * v.y()) + az * v.z() * v.z() + om.dot(D * om)) + v.dot(Bw);
   for (int k = 0; k < 2; ++k) {
     dx[kAxleZ[k]] = x[kU + kAxleZ[k]];
     dx[kAxleRoll[k]] = x[kU + kAxleRoll[k]];
-    dx[kU + kAxleZ[k]] = q_az[k] / p.axle_mass_kg[k] - g;
-    dx[kU + kAxleRoll[k]] = q_ar[k] / p.axle_roll_inertia_kgm2[k];
-    ke += 0.5 * p.axle_mass_kg[k] * std::pow(x[kU + kAxleZ[k]], 2) +
-          0.5 * p.axle_roll_inertia_kgm2[k] * std::pow(x[kU + kAxleRoll[k]], 2);
+    dx[kU + kAxleZ[k]] = q_az[k] * d.inv_axle_mass[k] - g;
+    dx[kU + kAxleRoll[k]] = q_ar[k] * d.inv_axle_roll_inertia[k];
   }
-  ke += node_ke;
-  for (int w = 0; w < kWheels; ++w) ke += 0.5 * p.wheel_spin_inertia_kgm2 * std::pow(x[kSpinRate + w], 2);
   ev.accel = acc;
-  ev.energy = ke + pe + elastic;
   return StepStatus::ok;
+}
+
+// Kinetic + potential + elastic energy at x, from the evaluation there (conservation tests).
+double mechanical_energy(const VehicleParams& p, const Derived& d, const StateVector& x, const Eval& ev) {
+  using namespace vs;
+  const BodyBlock& bb = ev.body;
+  const Vec3 pos = x.segment<3>(kX), v = x.segment<3>(kU), om = x.segment<3>(kU + 3);
+  double ke = 0.5 * (bb.ax * (v.x() * v.x() + v.y() * v.y()) + bb.az * v.z() * v.z() + om.dot(bb.D * om)) +
+              v.dot(bb.B * om);
+  double pe = p.body_mass_kg * d.g * pos.z(), elastic = 0;
+  for (int k = 0; k < 2; ++k) {
+    const double vz = x[kU + kAxleZ[k]], vr = x[kU + kAxleRoll[k]];
+    ke += 0.5 * p.axle_mass_kg[k] * vz * vz + 0.5 * p.axle_roll_inertia_kgm2[k] * vr * vr;
+    pe += p.axle_mass_kg[k] * d.g * x[kAxleZ[k]];
+    const double rel_roll = (ev.w[2 * k].spring_len - ev.w[2 * k + 1].spring_len) / p.track_m[k];
+    elastic += 0.5 * p.antiroll_Nm_per_rad[k] * rel_roll * rel_roll;
+  }
+  for (int w = 0; w < kWheels; ++w) {
+    const WheelEval& we = ev.w[w];
+    const double spring = d.spring_free_len[axle_of(w)] - we.spring_len, spin_rate = x[kSpinRate + w];
+    elastic += 0.5 * p.spring_N_per_m[axle_of(w)] * spring * spring +
+               0.5 * p.tyre_stiffness_N_per_m * we.tyre_defl * we.tyre_defl;
+    pe += p.wheel_mass_kg * d.g * we.contact.z();
+    ke += 0.5 * p.wheel_mass_kg * we.node_rate * we.node_rate + 0.5 * p.wheel_spin_inertia_kgm2 * spin_rate * spin_rate;
+  }
+  return ke + pe + elastic;
 }
 
 Ctx make_ctx(const VehicleParams& p, const Derived& d, const VehicleEnv& env, const VehicleInputs& in,
@@ -379,7 +448,8 @@ void fill_outputs(const Ctx& c, const VehicleState& s, const Eval& ev, VehicleOu
   out.pitch_rad = x[kPitch];
   out.yaw_rad = x[kYaw];
   out.velocity_world = x.segment<3>(kU);
-  const double cy = std::cos(x[kYaw]), sy = std::sin(x[kYaw]);
+  const SinCos yaw = sin_cos(x[kYaw]);
+  const double cy = yaw.c, sy = yaw.s;
   const Vec3& v = out.velocity_world;
   out.vx_mps = cy * v.x() + sy * v.y();
   out.vy_mps = -sy * v.x() + cy * v.y();
@@ -388,7 +458,7 @@ void fill_outputs(const Ctx& c, const VehicleState& s, const Eval& ev, VehicleOu
   out.yaw_rate_radps = x[kU + 5];
   out.contact_force_N = ev.rail_force;
   out.contact_penetration_m = ev.rail_penetration;
-  out.energy_J = ev.energy;
+  out.energy_J = mechanical_energy(c.p, c.d, x, ev);
   for (int w = 0; w < kWheels; ++w) {
     const WheelEval& we = ev.w[w];
     WheelOutputs& o = out.wheels[w];
@@ -400,7 +470,7 @@ void fill_outputs(const Ctx& c, const VehicleState& s, const Eval& ev, VehicleOu
     o.fz_N = we.normal;
     o.fx_N = we.fx;
     o.fy_N = we.fy;
-    o.mu = we.normal > 0 ? std::hypot(we.fx, we.fy) / we.normal : 0.0;
+    o.mu = we.normal > 0 ? std::sqrt(we.fx * we.fx + we.fy * we.fy) / we.normal : 0.0;
     o.zc_m = x[kNodeZ + w];
     o.x_m = we.contact.x();
     o.y_m = we.contact.y();
@@ -535,7 +605,7 @@ StepStatus vehicle_step(const VehicleParams& p, const VehicleEnv& env, const Veh
     const double cap = std::max(0.0, in.brake_torque_capacity_Nm[w]);
     double& omega = s.x[kSpinRate + w];
     if (!s.locked[w] && cap > 0 &&
-        std::abs(p.wheel_spin_inertia_kgm2 * omega / dt + we.torque_other) <= cap) {
+        std::abs(stopping_torque(c, omega, we.torque_other)) <= cap) {
       s.locked[w] = true;
       set(omega, 0);
     }

@@ -13,7 +13,7 @@ namespace crashsim {
 
 struct SimSettings {
   double duration_s = 10.0;
-  double dt_s = 5e-4;
+  double dt_s = 2e-3;  // the ABS control period; docs/vehicle.md has the step study
   double output_hz = 100.0;
   bool stop_at_rest = true;
 };

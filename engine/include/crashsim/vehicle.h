@@ -58,6 +58,7 @@ struct VehicleParams {
 struct FrictionCurve {
   double mu_peak = 0, mu_slide = 0, rho_slide = 1;
   double a = 1, e_a = 0, den = 1;  // shape, exp(-a), 1 - (1 + a) exp(-a)
+  double scale = 0, slope0 = 0;     // mu_peak / den; d mu / d rho at 0
   double value(double rho) const;
   double initial_slope() const;    // d mu / d rho at rho = 0
   double rising_inverse(double mu) const;  // rho in [0, 1] with value(rho) = mu, for 0 <= mu <= mu_peak
@@ -71,6 +72,7 @@ struct TyreCurves {
   SurfaceFriction friction;
   FrictionCurve lon, lat;
   bool lat_is_lon = false;  // same friction both ways: one curve evaluation serves both
+  double inv_mu_long_peak = 0, inv_mu_lat_peak = 0;  // 0 where the peak is 0
 };
 TyreCurves tyre_curves(const SurfaceFriction&);
 
