@@ -69,7 +69,7 @@ const Bad kBad[] = {
 TEST_CASE("the default case is valid and means what it says") {
   const Model m = load_case(source_path("cases/default.json"), case_options());
   CHECK(m.name == "Straight braking, dry asphalt, 60 km/h");
-  CHECK(m.sim.dt_s == doctest::Approx(0.0005));
+  CHECK(m.sim.dt_s == SimSettings{}.dt_s);  // the default step
   CHECK(m.vehicle.total_mass_kg() == doctest::Approx(1300).epsilon(1e-9));
   CHECK(m.initial.speed_mps == doctest::Approx(60 / 3.6));
   CHECK(m.initial.y_m == doctest::Approx(-1.75));

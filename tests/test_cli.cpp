@@ -206,18 +206,18 @@ TEST_CASE("a diverging run stops with exit 3, a diagnostic, and results marked i
 }
 
 TEST_CASE("check-step: converged exits 0, a step too coarse exits 4; step-check.json holds both runs") {
-  // Locked-wheel stop: halving 0.5 ms changes stop and final position by under 0.1 %.
+  // Locked-wheel stop: halving 2 ms changes stop and final position by under 0.1 %.
   const std::string dir = scratch_dir("cli-check-step");
   const std::string locked = source_path("cases/paper/fig09a_dry_all_wheels.json");
   const auto ok = run_crashsim("check-step " + locked + " -o " + dir + "/ok");
   CAPTURE(ok.out);
   CHECK(ok.exit_code == 0);
-  CHECK(ok.out.find("converged at dt_s = 0.0005 s") != std::string::npos);
+  CHECK(ok.out.find("converged at dt_s = 0.002 s") != std::string::npos);
   const auto j = read_json(dir + "/ok/step-check.json");
   CHECK(j["tool"]["version"] == CRASHSIM_VERSION);
   CHECK(j["case"]["sha256"] == sha256_hex(read_file_bytes(locked)));
-  CHECK(j["runs"][0]["dt_s"] == 0.0005);
-  CHECK(j["runs"][1]["dt_s"] == 0.00025);
+  CHECK(j["runs"][0]["dt_s"] == 0.002);
+  CHECK(j["runs"][1]["dt_s"] == 0.001);
   CHECK(j["converged"] == true);
   // The changes are what the two runs say.
   const auto& r0 = j["runs"][0];
@@ -229,7 +229,7 @@ TEST_CASE("check-step: converged exits 0, a step too coarse exits 4; step-check.
   const double s0 = r0["stop_distance_m"].get<double>(), s1 = r1["stop_distance_m"].get<double>();
   CHECK(j["changes"]["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s0 - s1) / s1));
   CHECK(j["changes"]["stop_distance_pct"].get<double>() < 0.5);
-  // Split-mu at 2 ms: the yaw the ABS cycles build up moves the final position by about 2 % of the path.
+  // Split-mu at 2 ms: the yaw the ABS cycles build up moves the final position by about 1 % of the path.
   auto c = read_json(source_path("cases/studies/split_mu_abs.json"));
   c["simulation"]["dt_s"] = 0.002;
   c["simulation"]["output_hz"] = 100;
