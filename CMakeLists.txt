@@ -12,6 +12,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 # Bit-identical results: no fused multiply-add contraction, no fast-math.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-fast-math)
+# Scalar Eigen: the models work on 3-vectors, which SSE2 packets of two only split and shuffle (the vehicle
+# step is 8 % faster without them, bench/bench_vehicle). Defined for every target, so Eigen types have one layout.
+add_compile_definitions(EIGEN_DONT_VECTORIZE)
 
 option(CRASHSIM_EDITOR "Build the Dear ImGui case editor (needs GLFW)" ON)
 

@@ -109,10 +109,11 @@ int main(int argc, char** argv) {
     return r.ok ? 0 : 1;
   }
   // x_realtime_cpu uses this process's CPU time, so a busy machine does not hide the model's cost; the best of
-  // five runs, since a shared virtual machine only ever adds time.
+  // fifteen runs, since a shared virtual machine only ever adds time (a busy sibling hyperthread can halve the
+  // speed for a second or more, and CPU time does not see it).
   const auto best_of = [](const VehicleParams& p, double h) {
     Run best = manoeuvre(p, h, 8.0);
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < 14; ++i) {
       const Run r = manoeuvre(p, h, 8.0);
       if (r.cpu_s < best.cpu_s) best = r;
     }

@@ -63,14 +63,6 @@ RoadMesh::RoadMesh(std::vector<RoadNode> nodes, std::vector<RoadTriangle> triang
   // the longest edge L, so edge functions above 2 kInsideTol L^2 (a factor 2 to spare) put the point out of
   // every other element's reach.
   hint_edge_min_ = 4.0 * kInsideTol * e2_max;
-  // Each element's upward unit normal, once: a sample then needs no square root or division for it.
-  normals_.resize(tris_.size());
-  for (size_t k = 0; k < tris_.size(); ++k) {
-    const RoadTriangle& t = tris_[k];
-    const RoadNode &a = nodes_[t.n[0]], &b = nodes_[t.n[1]], &c = nodes_[t.n[2]];
-    const Vec3 ab(b.x - a.x, b.y - a.y, b.z - a.z), ac(c.x - a.x, c.y - a.y, c.z - a.z);
-    normals_[k] = ab.cross(ac).normalized();  // counter-clockwise in plan, so z > 0
-  }
   build_index();
   if (off_road_surface_ >= 0) build_off_road_field();
 }
@@ -205,7 +197,8 @@ void RoadMesh::fill(int tri, const double w[3], TerrainSample& out) const {
   const double d = w[0] + w[1] + w[2];
   const double l0 = w[0] / d, l1 = w[1] / d, l2 = w[2] / d;  // divisions, not a reciprocal: exact at vertices
   out.z = l0 * a.z + l1 * b.z + l2 * c.z;
-  out.normal = normals_[tri];
+  const Vec3 ab(b.x - a.x, b.y - a.y, b.z - a.z), ac(c.x - a.x, c.y - a.y, c.z - a.z);
+  out.normal = ab.cross(ac).normalized();  // counter-clockwise in plan, so z > 0
   // Equal node values are passed through exactly, not re-summed: a uniform surface then reads the same
   // friction bit for bit everywhere (the wheels' tyre-curve memo keys on it).
   const auto mix = [&](float RoadNode::*f) {

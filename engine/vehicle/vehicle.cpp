@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include "crashsim/vehicle.h"
@@ -99,13 +100,18 @@ struct Trig {
   }
 };
 
+// A 3x3 matrix from its rows (Eigen's comma initializer checks every entry it is given, in the hot path).
+inline Mat3 by_rows(double a, double b, double c, double d, double e, double f, double g, double h, double i) {
+  Mat3 m;
+  m(0, 0) = a, m(0, 1) = b, m(0, 2) = c, m(1, 0) = d, m(1, 1) = e, m(1, 2) = f, m(2, 0) = g, m(2, 1) = h, m(2, 2) = i;
+  return m;
+}
+
 Mat3 rotation(const Trig& t) {
   const double cr = t.cr, sr = t.sr, cp = t.cp, sp = t.sp, cy = t.cy, sy = t.sy;
-  Mat3 R;
-  R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
-      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
-      -sp, cp * sr, cp * cr;
-  return R;
+  return by_rows(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+                 sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+                 -sp, cp * sr, cp * cr);
 }
 
 // The inverse of a symmetric positive definite 3x3 S (a mass matrix, well conditioned) by its adjugate: one
@@ -132,9 +138,7 @@ struct BodyBlock {
 inline Mat3 symmetric_times_transpose(const Mat3& M, const Mat3& R) {
   const auto e = [&](int i, int j) { return M(i, 0) * R(j, 0) + M(i, 1) * R(j, 1) + M(i, 2) * R(j, 2); };
   const double a = e(0, 0), b = e(0, 1), c = e(0, 2), d = e(1, 1), f = e(1, 2), g = e(2, 2);
-  Mat3 out;
-  out << a, b, c, b, d, f, c, f, g;
-  return out;
+  return by_rows(a, b, c, b, d, f, c, f, g);
 }
 
 void body_block(const VehicleParams& p, const Derived& d, const Mat3& R, BodyBlock& b) {
@@ -143,10 +147,9 @@ void body_block(const VehicleParams& p, const Derived& d, const Mat3& R, BodyBlo
   b.J = symmetric_times_transpose(R * d.J_s, R);
   b.Iw = symmetric_times_transpose(R * p.body_inertia_kgm2.asDiagonal(), R);
   const Vec3& m = b.m_r;
-  b.B << 0, m.z(), -m.y(), -m.z(), 0, m.x(), 0, 0, 0;
+  b.B = by_rows(0, m.z(), -m.y(), -m.z(), 0, m.x(), 0, 0, 0);
   const Mat3& J = b.J;
-  b.D << J(2, 2), 0, -J(0, 2), 0, J(2, 2), -J(1, 2), -J(0, 2), -J(1, 2), J(0, 0) + J(1, 1);
-  b.D += b.Iw;
+  b.D = b.Iw + by_rows(J(2, 2), 0, -J(0, 2), 0, J(2, 2), -J(1, 2), -J(0, 2), -J(1, 2), J(0, 0) + J(1, 1));
 }
 
 // Everything a derivative evaluation needs besides the state vector.
@@ -483,11 +486,13 @@ void fill_outputs(const Ctx& c, const VehicleState& s, const Eval& ev, VehicleOu
 
 StepStatus check(const VehicleParams& p, const VehicleState& s, const Eval& ev, VehicleOutputs& out) {
   using namespace vs;
-  for (int i = 0; i < kSize; ++i)
-    if (!std::isfinite(s.x[i])) {
-      say(out, "diverged at t=%.4f s: state[%d] is not finite", s.t_s, i);
-      return StepStatus::diverged;
-    }
+  if (!std::isfinite(s.x.sum())) {  // a NaN or an infinity anywhere, or values so large that the sum overflows
+    int i = 0;
+    while (i < kSize && std::isfinite(s.x[i])) ++i;
+    if (i < kSize) say(out, "diverged at t=%.4f s: state[%d] is not finite", s.t_s, i);
+    else say(out, "diverged at t=%.4f s: the state grew beyond 1e300", s.t_s);
+    return StepStatus::diverged;
+  }
   for (int w = 0; w < kWheels; ++w)
     if (ev.w[w].tyre_defl > p.tyre_max_deflection_m || ev.w[w].gap < -p.tyre_max_deflection_m) {
       say(out, "diverged at t=%.4f s: wheel %s sunk %.3f m (tyre deflection %.3f m)", s.t_s, kWheelNames[w],
@@ -547,7 +552,7 @@ StepStatus vehicle_step(const VehicleParams& p, const VehicleEnv& env, const Veh
   StateVector k1, k2, k3, k4;
   FirstStage& fs = s.first_stage;
   if (fs.valid && fs.steering_wheel_rad == in.steering_wheel_rad && fs.dt_s == dt && fs.locked == s.locked &&
-      fs.x == s.x) {
+      std::memcmp(fs.x.data(), s.x.data(), sizeof(double) * kSize) == 0) {  // the same bits
     k1 = fs.dx;
     for (int w = 0; w < kWheels; ++w) {
       ev.w[w].tyre_torque = fs.tyre_torque_Nm[w];

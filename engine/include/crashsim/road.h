@@ -104,7 +104,6 @@ class RoadMesh : public Terrain {
  private:
   std::vector<RoadNode> nodes_;
   std::vector<RoadTriangle> tris_;
-  std::vector<Vec3> normals_;  // per element
   std::vector<std::string> surface_names_;
   std::vector<RoadMarking> markings_;
   std::vector<std::vector<Vec2>> bump_outlines_;
