@@ -1,6 +1,6 @@
 // Sine and cosine of one angle together, in plain double arithmetic: the same bits on every x86-64 CPU (glibc
-// picks FMA or non-FMA code paths at run time, so std::sin can differ between machines running one binary) and
-// about a fifth of the cost of the library pair. Method of fdlibm (Sun, 1993): reduction by a three-part pi/2
+// picks FMA or non-FMA code paths at run time, so std::sin can differ between machines running one binary) in
+// about a third of the library pair's instructions. Method of fdlibm (Sun, 1993): reduction by a three-part pi/2
 // (Cody-Waite) for |x| < 2^19 pi/2, then minimax polynomials on [-pi/4, pi/4], within 1 ulp. Larger |x| (no
 // vehicle turns that far) falls back to the library.
 #pragma once

@@ -44,7 +44,8 @@ struct Derived {
   double m_h = 0;
   Vec3 m_s = Vec3::Zero();
   Mat3 J_s = Mat3::Zero();
-  // Reciprocals, so an evaluation multiplies instead of divides (the divider is the derivative's bottleneck).
+  double ax = 1, az = 1;  // the body block's translational masses: horizontal (with the point masses), vertical
+  // Reciprocals, so an evaluation multiplies where it would divide.
   double inv_sigma_x = 1, inv_sigma_y = 1, inv_spin_inertia = 1, inv_wheel_mass = 1, inv_ax = 1, inv_az = 1;
   std::array<double, 2> inv_axle_mass{}, inv_axle_roll_inertia{};
 };
@@ -83,8 +84,9 @@ Derived derive(const VehicleParams& p, double g) {
   d.inv_sigma_y = 1.0 / p.relaxation_length_m;
   d.inv_spin_inertia = 1.0 / p.wheel_spin_inertia_kgm2;
   d.inv_wheel_mass = 1.0 / p.wheel_mass_kg;
-  d.inv_ax = 1.0 / (p.body_mass_kg + d.m_h);
-  d.inv_az = 1.0 / p.body_mass_kg;
+  d.ax = p.body_mass_kg + d.m_h, d.az = p.body_mass_kg;
+  d.inv_ax = 1.0 / d.ax;
+  d.inv_az = 1.0 / d.az;
   for (int k = 0; k < 2; ++k) {
     d.inv_axle_mass[k] = 1.0 / p.axle_mass_kg[k];
     d.inv_axle_roll_inertia[k] = 1.0 / p.axle_roll_inertia_kgm2[k];
@@ -100,7 +102,7 @@ struct Trig {
   }
 };
 
-// A 3x3 matrix from its rows (Eigen's comma initializer checks every entry it is given, in the hot path).
+// A 3x3 matrix from its rows, as an expression.
 inline Mat3 by_rows(double a, double b, double c, double d, double e, double f, double g, double h, double i) {
   Mat3 m;
   m(0, 0) = a, m(0, 1) = b, m(0, 2) = c, m(1, 0) = d, m(1, 1) = e, m(1, 2) = f, m(2, 0) = g, m(2, 1) = h, m(2, 2) = i;
@@ -121,15 +123,12 @@ Mat3 spd3_inverse(const Mat3& S) {
   const double c02 = S(0, 1) * S(1, 2) - S(0, 2) * S(1, 1), c11 = S(0, 0) * S(2, 2) - S(0, 2) * S(0, 2);
   const double c12 = S(0, 1) * S(0, 2) - S(0, 0) * S(1, 2), c22 = S(0, 0) * S(1, 1) - S(0, 1) * S(0, 1);
   const double inv_det = 1.0 / (S(0, 0) * c00 + S(0, 1) * c01 + S(0, 2) * c02);
-  Mat3 inv;
-  inv << c00, c01, c02, c01, c11, c12, c02, c12, c22;
-  return inv_det * inv;
+  return inv_det * by_rows(c00, c01, c02, c01, c11, c12, c02, c12, c22);
 }
 
 // The body's 6x6 block of the mass matrix at orientation R, [[A, B], [B^T, D]]: A = diag(m + m_h, m + m_h, m)
 // (the point masses move only horizontally), B = -P [m_r]x, D = I_world + the point masses' second moments.
 struct BodyBlock {
-  double ax = 0, az = 0;
   Vec3 m_r = Vec3::Zero();            // first moment of the point masses, world
   Mat3 J = Mat3::Zero(), Iw = Mat3::Zero(), B = Mat3::Zero(), D = Mat3::Zero();  // J = sum m r r^T, world
 };
@@ -142,7 +141,6 @@ inline Mat3 symmetric_times_transpose(const Mat3& M, const Mat3& R) {
 }
 
 void body_block(const VehicleParams& p, const Derived& d, const Mat3& R, BodyBlock& b) {
-  b.ax = p.body_mass_kg + d.m_h, b.az = p.body_mass_kg;
   b.m_r.noalias() = R * d.m_s;
   b.J = symmetric_times_transpose(R * d.J_s, R);
   b.Iw = symmetric_times_transpose(R * p.body_inertia_kgm2.asDiagonal(), R);
@@ -242,12 +240,13 @@ StepStatus derivative(const Ctx& c, const StateVector& x, StateVector& dx, Eval&
 
   std::array<double, 2> q_az{}, q_ar{}, len_diff{};
   PerWheel<double> len_rate{};
-  PerWheel<Vec3> r_node;
+  PerWheel<Vec3> r_node, r_top;  // contact point and suspension top (one wheel radius above it), world
   for (int w = 0; w < kWheels; ++w) {
     const int k = axle_of(w);
     const double s = side_of(w), ht = d.half_track[k];
     r_node[w] = R * d.s_node[w];
-    const Vec3 ra = r_node[w] + p.wheel_radius_m * R.col(2);  // suspension top, one wheel radius above the node
+    r_top[w] = r_node[w] + p.wheel_radius_m * R.col(2);
+    const Vec3& ra = r_top[w];
     const double z_top = pos.z() + ra.z(), z_top_rate = v.z() + (om.x() * ra.y() - om.y() * ra.x());
     const double z_end = x[kAxleZ[k]] + s * ht * x[kAxleRoll[k]];
     const double z_end_rate = x[kU + kAxleZ[k]] + s * ht * x[kU + kAxleRoll[k]];
@@ -263,10 +262,9 @@ StepStatus derivative(const Ctx& c, const StateVector& x, StateVector& dx, Eval&
     const double f = p.spring_N_per_m[k] * (d.spring_free_len[k] - ev.w[w].spring_len) -
                      p.damper_Ns_per_m[k] * len_rate[w] - s * p.antiroll_Nm_per_rad[k] * rel_roll / (2 * ht);
     // The vertical force (0, 0, f) at the suspension top and its moment about the CG.
-    const Vec3 ra = r_node[w] + p.wheel_radius_m * R.col(2);
     Q[2] += f;
-    Q[3] += ra.y() * f;
-    Q[4] -= ra.x() * f;
+    Q[3] += r_top[w].y() * f;
+    Q[4] -= r_top[w].x() * f;
     q_az[k] -= f;
     q_ar[k] -= s * ht * f;
   }
@@ -411,7 +409,7 @@ double mechanical_energy(const VehicleParams& p, const Derived& d, const StateVe
   using namespace vs;
   const BodyBlock& bb = ev.body;
   const Vec3 pos = x.segment<3>(kX), v = x.segment<3>(kU), om = x.segment<3>(kU + 3);
-  double ke = 0.5 * (bb.ax * (v.x() * v.x() + v.y() * v.y()) + bb.az * v.z() * v.z() + om.dot(bb.D * om)) +
+  double ke = 0.5 * (d.ax * (v.x() * v.x() + v.y() * v.y()) + d.az * v.z() * v.z() + om.dot(bb.D * om)) +
               v.dot(bb.B * om);
   double pe = p.body_mass_kg * d.g * pos.z(), elastic = 0;
   for (int k = 0; k < 2; ++k) {
