@@ -238,6 +238,7 @@ TEST_CASE("check-step: converged exits 0, a step too coarse exits 4; step-check.
   CAPTURE(coarse.out);
   CHECK(coarse.exit_code == 4);
   CHECK(coarse.out.find("NOT converged at dt_s = 0.002 s") != std::string::npos);
+  CHECK(coarse.out.find("try dt_s = 0.001 s") != std::string::npos);
   CHECK(!fs::exists(dir + "/coarse/step-check.json"));  // no -o, no file
   CHECK(run_crashsim("check-step").exit_code == 2);
 }

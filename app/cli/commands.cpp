@@ -190,7 +190,8 @@ int cmd_check_step(const std::vector<std::string>& args) {
                 "%.1f %%\n", c.coarse.dt_s, 100 * c.tolerance);
   else
     std::printf("  NOT converged at dt_s = %g s: halving it changes how the run ends, or its stopping distance or "
-                "final position by %.1f %% or more; try a smaller dt_s\n", c.coarse.dt_s, 100 * c.tolerance);
+                "final position by %.1f %% or more; try dt_s = %g s\n",
+                c.coarse.dt_s, 100 * c.tolerance, c.fine.dt_s);
   return c.converged ? kExitOk : kExitNotConverged;
 }
 
