@@ -43,20 +43,17 @@ inline SinCos sin_cos(double x) {
   const long n = static_cast<long>(fn);
   // x - n pi/2 as y0 + y1, adding terms of pi/2 while the subtraction cancels bits (fdlibm's medium range).
   double r = x - fn * kP1, w = fn * kP1t, y0 = r - w;
-  const auto exponent = [](double v) { return std::ilogb(v); };
-  if (exponent(x) - exponent(y0) > 16) {
+  const auto cancelled = [&](int bits) { return std::ilogb(x) - std::ilogb(y0) > bits; };
+  const auto next_term = [&](double p, double p_tail) {
     const double t = r;
-    w = fn * kP2;
+    w = fn * p;
     r = t - w;
-    w = fn * kP2t - ((t - r) - w);
+    w = fn * p_tail - ((t - r) - w);
     y0 = r - w;
-    if (exponent(x) - exponent(y0) > 49) {
-      const double t2 = r;
-      w = fn * kP3;
-      r = t2 - w;
-      w = fn * kP3t - ((t2 - r) - w);
-      y0 = r - w;
-    }
+  };
+  if (cancelled(16)) {
+    next_term(kP2, kP2t);
+    if (cancelled(49)) next_term(kP3, kP3t);
   }
   const double y1 = (r - y0) - w;
   const double s = kernel_sin(y0, y1), c = kernel_cos(y0, y1);
