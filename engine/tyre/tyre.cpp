@@ -149,8 +149,7 @@ TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double
   // Never more than the peak-friction ellipse.
   if (f.mu_long_peak <= 0) c.fx = 0;
   if (f.mu_lat_peak <= 0) c.fy = 0;
-  const double ex = f.mu_long_peak > 0 ? c.fx * curves.inv_mu_long_peak : 0.0;
-  const double ey = f.mu_lat_peak > 0 ? c.fy * curves.inv_mu_lat_peak : 0.0;
+  const double ex = c.fx * curves.inv_mu_long_peak, ey = c.fy * curves.inv_mu_lat_peak;
   const double e = ex * ex + ey * ey;
   if (e > 1.0) {
     const double k = 1.0 / std::sqrt(e);

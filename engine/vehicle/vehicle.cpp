@@ -484,13 +484,11 @@ void fill_outputs(const Ctx& c, const VehicleState& s, const Eval& ev, VehicleOu
 
 StepStatus check(const VehicleParams& p, const VehicleState& s, const Eval& ev, VehicleOutputs& out) {
   using namespace vs;
-  if (!std::isfinite(s.x.sum())) {  // a NaN or an infinity anywhere, or values so large that the sum overflows
-    int i = 0;
-    while (i < kSize && std::isfinite(s.x[i])) ++i;
-    if (i < kSize) say(out, "diverged at t=%.4f s: state[%d] is not finite", s.t_s, i);
-    else say(out, "diverged at t=%.4f s: the state grew beyond 1e300", s.t_s);
-    return StepStatus::diverged;
-  }
+  for (int i = 0; i < kSize; ++i)
+    if (!std::isfinite(s.x[i])) {
+      say(out, "diverged at t=%.4f s: state[%d] is not finite", s.t_s, i);
+      return StepStatus::diverged;
+    }
   for (int w = 0; w < kWheels; ++w)
     if (ev.w[w].tyre_defl > p.tyre_max_deflection_m || ev.w[w].gap < -p.tyre_max_deflection_m) {
       say(out, "diverged at t=%.4f s: wheel %s sunk %.3f m (tyre deflection %.3f m)", s.t_s, kWheelNames[w],
