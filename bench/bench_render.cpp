@@ -13,11 +13,9 @@
 #include <string>
 
 #include "../tests/render_fixture.h"
-#include "../render/encode/files.h"
-#include "../render/encode/video.h"
-#include "../render/gl/canvas.h"
 #include "crashsim/render.h"
 #include "crashsim/render_scene.h"
+#include "crashsim/render_stages.h"
 
 using Clock = std::chrono::steady_clock;
 
@@ -57,7 +55,7 @@ int main(int argc, char** argv) {
     // Where a still's time goes (main thread's view: a GL step's wall time includes llvmpipe's threads' work).
     const crashsim::ImageOptions io;
     Timer tc;
-    crashsim::render::Canvas canvas(io.width_px, io.height_px, io.msaa_samples);
+    crashsim::render::Raster canvas(io.width_px, io.height_px, io.msaa_samples);
     const double ctx_s = tc.wall();
     double draw_s = 0, png_s = 0, svg_s = 0;
     Timer a;
@@ -68,7 +66,7 @@ int main(int argc, char** argv) {
       const auto& px = canvas.draw(f.scene);
       draw_s += b.wall();
       Timer c;
-      const std::string png = crashsim::render::encode_png(px, io.width_px, io.height_px, io.dpi);
+      const std::string png = crashsim::render::png_bytes(px, io.width_px, io.height_px, io.dpi);
       png_s += c.wall();
       Timer d;
       const std::string svg = crashsim::render::to_svg(f.scene);
@@ -108,9 +106,8 @@ int main(int argc, char** argv) {
   }
   if (want("parts")) {  // where a chase frame's time goes: scene, GL draw + read back, colour conversion + H.264
     const auto car = crashsim::render::load_car_model(std::string(CRASHSIM_SOURCE_DIR) + "/assets/models/car.obj");
-    crashsim::render::Canvas canvas(1280, 720, msaa);
-    crashsim::render::VideoWriter writer(crashsim::render::VideoWriter::Kind::mp4, dir + "/parts.mp4", 1280, 720, 30,
-                                         {});
+    crashsim::render::Raster canvas(1280, 720, msaa);
+    crashsim::render::Mp4Stream writer(dir + "/parts.mp4", 1280, 720, 30);
     double scene_s = 0, draw_s = 0, enc_s = 0, draw_cpu = 0, enc_cpu = 0;
     const int n = 60;
     for (int k = 0; k < n; ++k) {
@@ -118,7 +115,7 @@ int main(int argc, char** argv) {
       const crashsim::render::Scene3D sc = crashsim::render::build_chase_scene(run->in, car, k / 30.0);
       scene_s += a.wall();
       Timer b;
-      const auto& px = canvas.draw3d(sc, nullptr);
+      const auto& px = canvas.draw3d(sc);
       draw_s += b.wall(), draw_cpu += b.cpu();
       Timer c;
       writer.add_frame(px);
@@ -126,8 +123,8 @@ int main(int argc, char** argv) {
     }
     writer.finish();
     const std::string still = dir + "/chase_frame_msaa" + std::to_string(msaa) + ".png";  // to look at
-    crashsim::render::write_png(still, canvas.draw3d(crashsim::render::build_chase_scene(run->in, car, 1.0), nullptr),
-                                1280, 720, 96);
+    crashsim::render::save_png(still, canvas.draw3d(crashsim::render::build_chase_scene(run->in, car, 1.0)), 1280, 720,
+                               96);
     std::printf("  chase per frame (MSAA %d): scene %.1f ms, draw + read back %.1f ms (CPU %.1f ms), "
                 "encode %.1f ms (CPU %.1f ms)\n",
                 msaa, 1e3 * scene_s / n, 1e3 * draw_s / n, 1e3 * draw_cpu / n, 1e3 * enc_s / n, 1e3 * enc_cpu / n);

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "alloc_counter.h"
-#include "case/reader.h"
+#include "presets.h"
 #include "crashsim/model.h"
 #include "crashsim/road.h"
 #include "crashsim/vehicle.h"
@@ -29,16 +29,6 @@ const RoadMesh& bench_road() {
     return build_road(spec, SurfaceTable{{"dry_asphalt", {}}});
   }();
   return road;
-}
-
-VehicleParams preset(const std::string& name) {
-  const Json j = Json::parse("{\"preset\": \"" + name + "\"}");
-  CaseContext ctx;
-  ctx.assets_dir = std::string(CRASHSIM_SOURCE_DIR) + "/assets";
-  ObjReader r(j, "bench", "/vehicle");
-  VehicleParams p;
-  parse_vehicle(r, ctx, p);
-  return p;
 }
 
 // 60 km/h, a lane-change steer, then hard braking to a stop. Returns false if the run failed.
@@ -88,7 +78,7 @@ Run manoeuvre(const VehicleParams& p, double dt, double seconds) {
 // The peer comparison (docs/performance.md): speed at the working steps and the position error against a
 // dt-converged run, at the end of the steer (2.5 s) and after the stop (8 s).
 int compare(const char* name) {
-  const VehicleParams p = preset(name);
+  const VehicleParams p = test::vehicle_preset(name);
   const Run ref = manoeuvre(p, 6.25e-5, 8.0);
   for (double h : {1e-2, 8e-3, 5e-3, 2e-3, 1e-3}) {
     Run best = manoeuvre(p, h, 8.0);
@@ -107,7 +97,7 @@ int compare(const char* name) {
 int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "compare") return compare(argv[2]);
   if (argc == 3) {  // one run, for profilers: bench_vehicle PRESET DT_S
-    const Run r = manoeuvre(preset(argv[1]), std::atof(argv[2]), 8.0);
+    const Run r = manoeuvre(test::vehicle_preset(argv[1]), std::atof(argv[2]), 8.0);
     std::printf("%s dt %s s: %ld steps, %.0f x real time (CPU), stop_x %.6f m %s\n", argv[1], argv[2], r.steps,
                 8.0 / r.cpu_s, r.stop_x, r.why);
     return r.ok ? 0 : 1;
@@ -128,19 +118,19 @@ int main(int argc, char** argv) {
   std::printf("%-12s %10s %12s %16s %14s %12s\n", "preset", "steps", "x_realtime", "x_realtime_cpu", "allocs/step",
               "stop_x_m");
   for (const char* name : {"compact_car", "mid_sedan", "suv"}) {
-    const Run r = best_of(preset(name), dt);
+    const Run r = best_of(test::vehicle_preset(name), dt);
     std::printf("%-12s %10ld %12.0f %16.0f %14.3g %12.3f %s\n", name, r.steps, 8.0 / r.wall_s, 8.0 / r.cpu_s,
                 double(r.allocations) / double(r.steps), r.stop_x, r.ok ? "" : r.why);
   }
   std::printf("\ncompact_car at larger steps:\n");
   for (double h : {5e-4, 1e-3, 2e-3, 5e-3}) {
-    const Run r = best_of(preset("compact_car"), h);
+    const Run r = best_of(test::vehicle_preset("compact_car"), h);
     std::printf("  dt %.4f s: %8.0f x real time (CPU), %.3g allocs/step, stop_x %.3f m\n", h, 8.0 / r.cpu_s,
                 double(r.allocations) / double(r.steps), r.stop_x);
   }
   std::printf("\nlargest stable dt (run completes and final position within 1 %% of dt = 0.25 ms):\n");
   for (const char* name : {"compact_car", "mid_sedan", "suv"}) {
-    const VehicleParams p = preset(name);
+    const VehicleParams p = test::vehicle_preset(name);
     const double ref = manoeuvre(p, 2.5e-4, 8.0).stop_x;
     double best = 0;
     for (double h : {5e-4, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3, 8e-3, 1e-2}) {

@@ -1,24 +1,17 @@
-// Test support shared by test_brakes and test_abs: presets through the real parser, and a stepping loop.
+// Test support shared by test_brakes, test_abs and bench_brakes: presets as a case reads them, and a stepping loop.
 #pragma once
 #include <functional>
 #include <memory>
 #include <string>
 
-#include "case/reader.h"
 #include "crashsim/brakes.h"
-#include "crashsim/vehicle.h"
+#include "presets.h"
 
 namespace crashsim::test {
 
-// A brake system from a shipped preset, with case-section overrides given as JSON text.
+// A brake system from a shipped preset, with case-section overrides given as JSON text (support/presets.h).
 inline BrakeParams preset(const std::string& name, const std::string& overrides = "{}") {
-  const Json j = Json::parse(overrides);
-  ObjReader r(j, "test.json", "/brakes");
-  CaseContext ctx;
-  ctx.assets_dir = std::string(CRASHSIM_SOURCE_DIR) + "/assets";
-  VehicleParams v;
-  v.name = name;
-  return *parse_brakes(&r, ctx, v);
+  return brake_preset(name, overrides);
 }
 
 // Runs the brakes alone (wheels rolling at omega) for duration, calling probe after every step.

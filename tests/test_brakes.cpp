@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "brake_rig.h"
+#include "case/reader.h"  // the parser test calls parse_brakes itself, with no section and no preset
 #include "crashsim/case.h"
 #include "crashsim/units.h"
 

@@ -10,6 +10,7 @@
 #include "case/reader.h"
 #include "crashsim/collision.h"
 #include "crashsim/vehicle.h"
+#include "presets.h"
 #include "support.h"
 
 using namespace crashsim;
@@ -25,13 +26,6 @@ struct Plane : Terrain {
   }
 };
 
-// A vehicle preset as a case reads it (a minimal one-vehicle case).
-VehicleParams preset(const char* name) {
-  const std::string text = std::string(R"({"schema": "crashsim-case/1", "name": "preset", "vehicle": {"preset": ")") +
-                           name + R"("}, "road": {"length_m": 20},)" R"( "initial": {"x_m": 1, "y_m": 0, "heading_deg": 0, "speed_kmh": 0}})";
-  return load_case_text(text, "preset.json", test::case_options()).vehicles.front().params();
-}
-
 struct Car {
   VehicleParams p;
   VehicleState s;
@@ -40,7 +34,7 @@ struct Car {
 };
 
 Car car(const char* name, const Terrain& road, double x, double y, double heading_deg, double speed) {
-  Car c{preset(name), {}, {}, {}};
+  Car c{test::vehicle_preset(name), {}, {}, {}};
   c.m = compile_vehicle(c.p);
   VehicleEnv env;
   env.terrain = &road;
