@@ -66,15 +66,15 @@ inline std::unique_ptr<Run> make_run(double decel = 7.0,
     r.samples.push_back(s);
   }
   std::vector<SceneEvent> shown;  // the same events as the pictures get them, named by the fixture
-  auto event = [&](double t, EventKind kind, const char* name, const char* label) {
+  auto event = [&](double t, EventKind kind, SceneEventKind shown_kind, const char* label) {
     const Sample& s = r.samples[static_cast<std::size_t>(std::lround(std::min(t, stop_t) * kHz))];
     r.events.push_back({t, kind, -1, s.x_m, s.y_m, s.yaw_rad});
-    shown.push_back({t, name, label, s.x_m, s.y_m, s.yaw_rad});
+    shown.push_back({t, shown_kind, label, s.x_m, s.y_m, s.yaw_rad});
   };
-  event(kBrakeT, EventKind::brake_on, "brake_on", "Brake on");
-  event(0.8, EventKind::first_lock, "first_lock", "First wheel lock");
-  event(1.0, EventKind::abs_start, "abs_start", "ABS active");
-  event(stop_t, EventKind::rest, "rest", "Rest");
+  event(kBrakeT, EventKind::brake_on, SceneEventKind::brake_on, "Brake on");
+  event(0.8, EventKind::first_lock, SceneEventKind::first_lock, "First wheel lock");
+  event(1.0, EventKind::abs_start, SceneEventKind::abs_start, "ABS active");
+  event(stop_t, EventKind::rest, SceneEventKind::rest, "Rest");
   run->results.end_reason = EndReason::rest;
   run->results.t_end_s = stop_t;
 
@@ -157,7 +157,7 @@ inline SceneVehicle kinematic_vehicle(const std::string& name, int k, double mas
     veh.samples.push_back(s);
   }
   const Sample& rest = veh.samples.back();
-  veh.events.push_back({t_c + t_rest, "rest", "Rest", rest.x_m, rest.y_m, rest.yaw_rad});
+  veh.events.push_back({t_c + t_rest, SceneEventKind::rest, "Rest", rest.x_m, rest.y_m, rest.yaw_rad});
   return veh;
 }
 
@@ -183,7 +183,7 @@ inline std::unique_ptr<Run> make_two_vehicle_run() {
   in.end_reason = EndReason::rest;
   for (SceneVehicle& veh : in.vehicles) {
     const Sample at = interpolate(veh.samples, tc);
-    veh.events.insert(veh.events.begin(), {tc, "impact_start", "Impact", at.x_m, at.y_m, at.yaw_rad});
+    veh.events.insert(veh.events.begin(), {tc, SceneEventKind::impact_start, "Impact", at.x_m, at.y_m, at.yaw_rad});
   }
   return run;
 }

@@ -422,7 +422,7 @@ TEST_CASE("chart event markers: a dashed line per event at its time's pixel, lab
   auto run = fixture::make_run();
   // Brake on at 0.50 s and an ABS start 20 ms later (as in cases/default.json): 12 px apart at this scale.
   run->results.vehicles[0].events.push_back({0.52, EventKind::abs_start, -1, 8.6, -1.75, 0});
-  run->in.vehicles[0].events.push_back({0.52, "abs_start", "ABS start", 8.6, -1.75, 0});
+  run->in.vehicles[0].events.push_back({0.52, SceneEventKind::abs_start, "ABS start", 8.6, -1.75, 0});
   const auto figs = build_charts({&run->in}, 1920, 1080);
   REQUIRE(figs[3].name == "fig14_braking_force");
   const Scene& sc = figs[3].scene;
@@ -445,7 +445,7 @@ TEST_CASE("chart event markers: a dashed line per event at its time's pixel, lab
   // Each event's label starts 2 px right of its line (or ends 2 px left of it); no two label boxes overlap.
   std::vector<Box> boxes;
   for (const SceneEvent& e : run->in.vehicles[0].events) {
-    const Text* t = find_text(sc, event_name(e));
+    const Text* t = find_text(sc, e.label);
     REQUIRE(t);
     CHECK(t->size_px == 12);
     const double x0 = t->at.x - 3, w = text_width(t->utf8, 12, false) + 6, row_h = 12 * 1.4 - 1;

@@ -7,6 +7,22 @@
 namespace crashsim {
 namespace {
 
+SceneEventKind scene_event_kind(EventKind k) {
+  switch (k) {
+    case EventKind::brake_on: return SceneEventKind::brake_on;
+    case EventKind::first_lock: return SceneEventKind::first_lock;
+    case EventKind::abs_start: return SceneEventKind::abs_start;
+    case EventKind::rim_contact: return SceneEventKind::rim_contact;
+    case EventKind::left_road: return SceneEventKind::left_road;
+    case EventKind::impact_start: return SceneEventKind::impact_start;
+    case EventKind::impact_end: return SceneEventKind::impact_end;
+    case EventKind::rest: return SceneEventKind::rest;
+    case EventKind::reaction_start: return SceneEventKind::reaction_start;
+    case EventKind::action_start: return SceneEventKind::action_start;
+  }
+  return SceneEventKind::brake_on;  // not reached: every kind is listed
+}
+
 // Vehicle k of a run as the pictures draw it: its parameters' shape and mass, and what it did.
 SceneVehicle scene_vehicle(const VehicleParams& v, std::string name, const std::vector<Sample>& samples,
                            const std::vector<Event>& events, int k) {
@@ -21,12 +37,16 @@ SceneVehicle scene_vehicle(const VehicleParams& v, std::string name, const std::
   out.mass_kg = v.total_mass_kg();
   out.samples = samples;
   for (const Event& e : events)
-    out.events.push_back({e.t_s, event_kind_name(e.kind), event_label(e), e.x_m, e.y_m, e.yaw_rad});
+    out.events.push_back(scene_event(e));
   out.colour = vehicle_colour(k);
   return out;
 }
 
 }  // namespace
+
+SceneEvent scene_event(const Event& e) {
+  return {e.t_s, scene_event_kind(e.kind), event_label(e), e.x_m, e.y_m, e.yaw_rad};
+}
 
 SceneInput scene_input(const Model& m, const Results& r) {
   SceneInput in;

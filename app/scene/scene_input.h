@@ -7,6 +7,9 @@
 
 namespace crashsim {
 
+// An engine event as the pictures show it: render's kind for its colour, the words of summary.json's label.
+SceneEvent scene_event(const Event& e);
+
 // The render room's view of a run (road, vehicles with their results, guardrails); a copy, independent of m and r.
 SceneInput scene_input(const Model& m, const Results& r);
 

@@ -251,7 +251,7 @@ std::vector<Marker> event_markers(const std::vector<Curve>& runs, bool along_roa
   std::vector<Shared> found;
   for (const Curve& r : runs)
     for (const SceneEvent& e : r.veh->events) {
-      const Marker m{along_road ? e.x_m : e.t_s, event_name(e), event_color(e.kind)};
+      const Marker m{along_road ? e.x_m : e.t_s, e.label, event_color(e.kind)};
       const auto same = std::find_if(found.begin(), found.end(), [&](const Shared& f) {
         return f.m.label == m.label && std::abs(f.m.at - m.at) <= 1e-9 * std::max(1.0, std::abs(m.at));
       });

@@ -1,6 +1,5 @@
 // Scene helpers shared by the top view, the animation and the charts.
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -75,25 +74,20 @@ Color surface_color(const std::string& name, int index) {
   return palette[static_cast<unsigned>(index) % 4];
 }
 
-Color event_color(const std::string& kind) {
-  if (kind == "brake_on") return {0.90f, 0.50f, 0.05f, 1};
-  if (kind == "first_lock") return {0.70f, 0.05f, 0.45f, 1};
-  if (kind == "abs_start") return {0.45f, 0.20f, 0.75f, 1};
-  if (kind == "impact_start") return {0.85f, 0.0f, 0.0f, 1};
-  if (kind == "impact_end") return {0.55f, 0.0f, 0.0f, 1};
-  if (kind == "rest") return {0.05f, 0.50f, 0.20f, 1};
-  if (kind == "rim_contact") return {0.95f, 0.75f, 0.0f, 1};
-  return {0.0f, 0.45f, 0.50f, 1};
-}
-
-std::string event_name(const SceneEvent& e) {
-  std::string name = e.label;
-  if (name.empty()) {
-    name = e.kind;
-    std::replace(name.begin(), name.end(), '_', ' ');
-    if (!name.empty()) name[0] = static_cast<char>(std::toupper(name[0]));
+Color event_color(SceneEventKind kind) {
+  switch (kind) {
+    case SceneEventKind::brake_on: return {0.90f, 0.50f, 0.05f, 1};
+    case SceneEventKind::first_lock: return {0.70f, 0.05f, 0.45f, 1};
+    case SceneEventKind::abs_start: return {0.45f, 0.20f, 0.75f, 1};
+    case SceneEventKind::impact_start: return {0.85f, 0.0f, 0.0f, 1};
+    case SceneEventKind::impact_end: return {0.55f, 0.0f, 0.0f, 1};
+    case SceneEventKind::rest: return {0.05f, 0.50f, 0.20f, 1};
+    case SceneEventKind::rim_contact: return {0.95f, 0.75f, 0.0f, 1};
+    case SceneEventKind::left_road:
+    case SceneEventKind::reaction_start:
+    case SceneEventKind::action_start: break;
   }
-  return name;
+  return {0.0f, 0.45f, 0.50f, 1};
 }
 
 static double cross(Px o, Px a, Px b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }

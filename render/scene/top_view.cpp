@@ -30,7 +30,7 @@ int mark_class(const WheelSample& w) {
   return (std::abs(w.slip) > kMarkSlip || std::abs(w.slip_angle_rad) > kYawMarkSlipAngle) ? 1 : 0;
 }
 
-std::string event_text(const SceneEvent& e) { return event_name(e) + fmt("  t = %.2f s", e.t_s); }
+std::string event_text(const SceneEvent& e) { return e.label + fmt("  t = %.2f s", e.t_s); }
 
 std::vector<Vec2> contour_or_box(const SceneVehicle& veh) {
   if (veh.contour_m.size() >= 3) return veh.contour_m;

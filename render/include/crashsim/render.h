@@ -33,11 +33,19 @@ struct Rgb {
 // order, repeating after eight.
 Rgb vehicle_colour(int k);
 
-// An event of a vehicle as the pictures show it, named by the app (app/scene): `kind` as summary.json has it
-// ("brake_on"; its colour), `label` the words drawn ("first lock fl").
+// What happened at an event, as far as the pictures care (its colour): render's own list, which the app
+// (app/scene) fills from the engine's EventKind.
+enum class SceneEventKind {
+  brake_on, first_lock, abs_start, rim_contact, left_road, impact_start, impact_end, rest, reaction_start,
+  action_start
+};
+
+// An event of a vehicle as the pictures show it: `kind` chooses its colour, `label` is the words drawn
+// ("first lock fl"), given by the app.
 struct SceneEvent {
   double t_s = 0;
-  std::string kind, label;
+  SceneEventKind kind = SceneEventKind::brake_on;
+  std::string label;
   double x_m = 0, y_m = 0, yaw_rad = 0;
 };
 

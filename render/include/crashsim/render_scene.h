@@ -159,9 +159,7 @@ void road_pieces(const SceneInput& in, const RoadTriangle& t,
                  const std::function<void(const Vec3* corners, std::uint16_t surface)>& emit);
 
 // Colour of an event kind in every picture (top-view outlines and labels, captions, chart markers).
-Color event_color(const std::string& kind);
-// An event's name in pictures: its label, else its kind in words ("First lock").
-std::string event_name(const SceneEvent& e);
+Color event_color(SceneEventKind kind);
 
 // Colour used for a surface in pictures and legend (by well-known name, else a fixed palette).
 Color surface_color(const std::string& name, int index);
