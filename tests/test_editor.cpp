@@ -15,7 +15,7 @@
 #include <mutex>
 #include <set>
 
-#include "scene/event_text.h"
+#include "scene/scene_input.h"
 #include "editor/catalogue.h"
 #include "editor/document.h"
 #include "editor/scene.h"
@@ -70,11 +70,12 @@ class FakeEngine : public EngineLink {
   int checks = 0;
   bool block = false;         // run() waits until release()
 
-  std::string check(const std::string& path, SceneInput* road) override {
+  std::string check(const std::string& path, CompiledRoad* road) override {
     ++checks;
     if (road && give_road && check_answer.empty()) {
-      *road = fixture::make_run()->in;
-      road->vehicles.clear();
+      road->scene = fixture::make_run()->in;
+      road->scene.vehicles.clear();
+      road->sections = {RoadSection{RoadSection::Kind::straight, 80, 0, true, std::nullopt}};
     }
     std::string a = check_answer;
     if (const size_t at = a.find("{FILE}"); at != std::string::npos) a.replace(at, 6, path);
@@ -97,7 +98,7 @@ class FakeEngine : public EngineLink {
     v.contour_m = {{2.0, 0.85}, {-2.0, 0.85}, {-2.0, -0.85}, {2.0, -0.85}};
     v.samples = out.results.vehicles[0].samples;
     for (const Event& e : out.results.vehicles[0].events)
-      v.events.push_back({e.t_s, event_kind_name(e.kind), event_label(e), e.x_m, e.y_m, e.yaw_rad});
+      v.events.push_back(scene_event(e));
     v.colour = vehicle_colour(0);
     out.scene.vehicles.push_back(v);
     return out;
@@ -487,7 +488,10 @@ TEST_CASE("top view: transforms, zoom about the cursor, handles and dragging") {
   CHECK(v.px_per_m == doctest::Approx(0.9 * 800 / 150));
 
   Document d(load_json_file(test::source_path("cases/default.json")));
-  const auto hs = scene_handles(d.tree());
+  // The reference line as the engine compiled it (what Session::road_sections() holds): one straight section.
+  const auto road = load_case(test::source_path("cases/default.json"), test::case_options()).road_spec.sections;
+  REQUIRE(road.size() == 1);
+  const auto hs = scene_handles(d.tree(), road);
   // 4 patch vertices, 1 bump, 2 guardrail nodes, start and heading.
   REQUIRE(hs.size() == 9);
   CHECK(hs[4].kind == HandleKind::bump);
@@ -498,16 +502,16 @@ TEST_CASE("top view: transforms, zoom about the cursor, handles and dragging") {
   CHECK(hit_test(hs, v, v.to_screen({60.2, -3.4}), 7) == 1);
   CHECK(hit_test(hs, v, v.to_screen({100, 2}), 7) == -1);
 
-  move_handle(d, hs[6], {150.004, 3.5}, "drag");
-  move_handle(d, hs[6], {149.996, 3.0}, "drag");
+  move_handle(d, hs[6], {150.004, 3.5}, "drag", road);
+  move_handle(d, hs[6], {149.996, 3.0}, "drag", road);
   CHECK(d.tree()["guardrails"][0]["nodes_m"][1] == Json::parse("[150.0, 3.0, 0]"));  // z kept, cm grid
-  move_handle(d, hs[4], {35, 2}, "drag2");
+  move_handle(d, hs[4], {35, 2}, "drag2", road);
   CHECK(d.tree()["road"]["bumps"][0]["x_m"] == 35.0);
   CHECK(d.tree()["road"]["bumps"][0]["length_m"] == 0.9);
-  move_handle(d, hs[7], {10, 4}, "drag3");
+  move_handle(d, hs[7], {10, 4}, "drag3", road);
   CHECK(d.tree()["initial"]["x_m"] == 10.0);
   CHECK(d.tree()["initial"]["y_m"] == 4.0);
-  move_handle(d, hs[8], {13, 7}, "drag4");  // 3 ahead, 3 left of the start: 45 degrees
+  move_handle(d, hs[8], {13, 7}, "drag4", road);  // 3 ahead, 3 left of the start: 45 degrees
   CHECK(d.tree()["initial"]["heading_deg"].get<double>() == doctest::Approx(45.0));
   d.undo(), d.undo();
   CHECK(d.tree()["road"]["bumps"][0]["x_m"] == 35.0);
@@ -519,13 +523,17 @@ TEST_CASE("top view: transforms, zoom about the cursor, handles and dragging") {
 
 TEST_CASE("top view of a curved road: patches and bumps in road coordinates, the rest in the plan") {
   // 40 m straight, then a left arc of radius 150 m: a quarter circle ends at (40 + 150, 150) heading +y.
-  Document d(Json::parse(R"({"road": {"generator": "sections", "width_m": 7,
+  const std::string text = R"({"schema": "crashsim-case/1", "name": "curve", "vehicle": {"preset": "compact_car"},
+    "road": {"generator": "sections", "width_m": 7,
     "sections": [{"type": "straight", "length_m": 40},
                  {"type": "arc", "length_m": 300, "radius_m": 150, "direction": "left"}],
     "patches": [{"surface": "ice", "polygon_m": [[100, -3.5], [120, -3.5], [120, 0], [100, 0]]}],
-    "bumps": [{"x_m": 40, "length_m": 0.9}]},
-    "guardrails": [{"nodes_m": [[0, 4, 0], [40, 4, 0]]}], "initial": {"x_m": 0, "y_m": -1.75}})"));
-  const auto road = road_sections(d.tree());
+    "bumps": [{"x_m": 40, "length_m": 0.9, "height_m": 0.05}]},
+    "guardrails": [{"type": "concrete_parapet", "nodes_m": [[0, 4, 0], [40, 4, 0]]}],
+    "initial": {"x_m": 0, "y_m": -1.75, "speed_kmh": 0}})";
+  Document d(Json::parse(text));
+  // The handles follow the road the engine compiled (the editor reads no road keys itself).
+  const auto road = load_case_text(text, "curve.json", test::case_options()).road_spec.sections;
   REQUIRE(road.size() == 2);
   const double quarter = 150 * kPi / 2;
   const P2 end = plan_of(road, {40 + quarter, 0});
@@ -537,7 +545,7 @@ TEST_CASE("top view of a curved road: patches and bumps in road coordinates, the
   CHECK(back.x == doctest::Approx(40 + quarter).epsilon(1e-9));
   CHECK(back.y == doctest::Approx(-3.5).epsilon(1e-9));
 
-  const auto hs = scene_handles(d.tree());
+  const auto hs = scene_handles(d.tree(), road);
   // A patch vertex at s = 100, t = 0: 60 m into the arc, at angle 60/150 rad.
   CHECK(hs[3].pos.x == doctest::Approx(40 + 150 * std::sin(0.4)));
   CHECK(hs[3].pos.y == doctest::Approx(150 * (1 - std::cos(0.4))));
@@ -545,9 +553,9 @@ TEST_CASE("top view of a curved road: patches and bumps in road coordinates, the
   CHECK(hs[5].pos.y == 4.0);  // guardrails are plan coordinates: not mapped
 
   // Dragging the vertex to a plan point stores the road coordinates of that point.
-  move_handle(d, hs[3], plan_of(road, {110, 2}), "drag");
+  move_handle(d, hs[3], plan_of(road, {110, 2}), "drag", road);
   CHECK(d.tree()["road"]["patches"][0]["polygon_m"][3] == Json::parse("[110.0, 2.0]"));
-  move_handle(d, hs[4], plan_of(road, {55.5, 1}), "drag2");  // a bump moves along s only
+  move_handle(d, hs[4], plan_of(road, {55.5, 1}), "drag2", road);  // a bump moves along s only
   CHECK(d.tree()["road"]["bumps"][0]["x_m"] == 55.5);
 
 }
@@ -802,7 +810,11 @@ TEST_CASE("real engine: validation, a reader error marked in place, a scripted r
   const auto engine = make_crashsim_engine(test::source_path("assets"));
   Session s(*engine, Catalogue{});
   s.open(path);
+  CHECK(s.road_sections().empty());  // nothing accepted yet
   CHECK(s.validate().ok());
+  // The handles' reference line is the compiled Model's: one straight section as long as the road.
+  REQUIRE(s.road_sections().size() == 1);
+  CHECK(s.road_sections()[0].length_m == 150);
   s.doc().set("/simulation/output_hz", 5000);  // in its own range, above 1/dt_s = 2000 Hz
   CHECK(s.validate().engine_pointer == "/simulation/output_hz");
   CHECK_FALSE(s.save());

@@ -13,10 +13,10 @@ class CrashsimEngine final : public EngineLink {
  public:
   explicit CrashsimEngine(std::string assets) : options_{std::move(assets)} {}
 
-  std::string check(const std::string& case_path, SceneInput* road) override {
+  std::string check(const std::string& case_path, CompiledRoad* road) override {
     try {
       const Model model = load_case(case_path, options_);
-      if (road) *road = scene_input(model, Results{});
+      if (road) road->scene = scene_input(model, Results{}), road->sections = model.road_spec.sections;
       return "";
     } catch (const std::exception& e) {
       return e.what();

@@ -8,6 +8,7 @@
 
 #include "crashsim/render.h"
 #include "crashsim/results.h"
+#include "crashsim/road.h"
 
 namespace crashsim::editor {
 
@@ -18,12 +19,19 @@ struct RunOutput {
   SceneInput scene;  // the road the engine compiled and the run, as the top-view pictures draw them
 };
 
+// An accepted case's road as the engine compiled it (load_case's Model): what the top view draws and where
+// the handles of road-coordinate points (patch vertices, bumps) sit.
+struct CompiledRoad {
+  SceneInput scene;                   // the road with no vehicles, as the top-view pictures draw it
+  std::vector<RoadSection> sections;  // its reference line (Model::road_spec); empty for an imported road
+};
+
 class EngineLink {
  public:
   virtual ~EngineLink() = default;
-  // "" when the case file loads, and then `road` (if given) is its compiled road with no vehicles, as the
-  // top-view pictures draw it; else the one-line InputError text.
-  virtual std::string check(const std::string& case_path, SceneInput* road) = 0;
+  // "" when the case file loads, and then `road` (if given) is its compiled road; else the one-line InputError
+  // text.
+  virtual std::string check(const std::string& case_path, CompiledRoad* road) = 0;
   // Loads and simulates. `progress` gets t / duration from the worker thread. Must not throw.
   virtual RunOutput run(const std::string& case_path, const std::function<void(double)>& progress) = 0;
 };

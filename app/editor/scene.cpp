@@ -9,12 +9,6 @@ namespace {
 
 double round_to(double v, double step) { return std::round(v / step) * step; }
 
-double road_extent(const std::vector<RoadSection>& sections) {
-  double len = 0;
-  for (const RoadSection& sec : sections) len += sec.length_m;
-  return len;
-}
-
 // Points of a list of [x, y, ...] under tree[list][i][points], as handles; road coordinates mapped to the plan.
 void add_points(const Json& tree, const char* list, const char* points, HandleKind kind,
                 const std::vector<RoadSection>* road, std::vector<Handle>& out) {
@@ -37,9 +31,6 @@ void add_points(const Json& tree, const char* list, const char* points, HandleKi
 
 double number_or(const Json& j, const char* key, double fallback) {
   return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
-}
-std::string text_or(const Json& j, const char* key, const std::string& fallback) {
-  return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : fallback;
 }
 
 P2 View::to_screen(P2 w) const {
@@ -65,30 +56,6 @@ void View::fit(P2 lo, P2 hi) {
   px_per_m = 0.9 * std::min(sx, sy);
 }
 
-std::vector<RoadSection> road_sections(const Json& tree) {
-  if (!tree.contains("road") || !tree["road"].is_object()) return {};
-  const Json& r = tree["road"];
-  const std::string gen = text_or(r, "generator", "straight");
-  std::vector<RoadSection> out;
-  if (gen == "straight") {
-    RoadSection sec;
-    sec.length_m = number_or(r, "length_m", 0);
-    out.push_back(sec);
-  } else if (gen == "sections" && r.contains("sections") && r["sections"].is_array()) {
-    for (const Json& j : r["sections"]) {
-      RoadSection sec;
-      sec.length_m = std::max(number_or(j, "length_m", 0), 0.0);
-      if (text_or(j, "type", "straight") == "arc" && number_or(j, "radius_m", 0) > 0) {
-        sec.kind = RoadSection::Kind::arc;
-        sec.radius_m = number_or(j, "radius_m", 0);
-        sec.turn_left = text_or(j, "direction", "left") == "left";
-      }
-      out.push_back(sec);
-    }
-  }
-  return out;
-}
-
 namespace {
 // A single straight section: road and plan coordinates are the same (exactly, beyond its ends too).
 bool identity(const std::vector<RoadSection>& sections) {
@@ -96,9 +63,9 @@ bool identity(const std::vector<RoadSection>& sections) {
 }
 }  // namespace
 
-P2 plan_of(const std::vector<RoadSection>& sections, P2 road) {
-  if (identity(sections)) return road;
-  const Vec2 p = road_to_plan(sections, road.x, road.y);
+P2 plan_of(const std::vector<RoadSection>& sections, P2 road_point) {
+  if (identity(sections)) return road_point;
+  const Vec2 p = road_to_plan(sections, road_point.x, road_point.y);
   return {p.x(), p.y()};
 }
 
@@ -107,7 +74,7 @@ P2 road_of(const std::vector<RoadSection>& sections, P2 plan) {
   const Vec2 q(plan.x, plan.y);
   auto dist2 = [&](double s) { return (road_to_plan(sections, s, 0) - q).squaredNorm(); };
   // Coarse scan along the reference line (1 m), then golden-section refinement around the best sample.
-  const double len = road_extent(sections);
+  const double len = road_length(sections);
   double best = -kLeadIn_m;
   for (double s = -kLeadIn_m; s <= len + 50; s += 1.0)  // the last section runs on beyond its end
     if (dist2(s) < dist2(best)) best = s;
@@ -123,9 +90,8 @@ P2 road_of(const std::vector<RoadSection>& sections, P2 plan) {
   return {s, (q - c).dot(left)};
 }
 
-std::vector<Handle> scene_handles(const Json& tree) {
+std::vector<Handle> scene_handles(const Json& tree, const std::vector<RoadSection>& road) {
   std::vector<Handle> out;
-  const std::vector<RoadSection> road = road_sections(tree);
   add_points(tree, "/road/patches", "polygon_m", HandleKind::patch_vertex, &road, out);
   const Json::json_pointer bumps("/road/bumps");
   if (tree.contains(bumps) && tree.at(bumps).is_array())
@@ -155,10 +121,11 @@ int hit_test(const std::vector<Handle>& handles, const View& view, P2 screen, do
   return best;
 }
 
-void move_handle(Document& doc, const Handle& h, P2 world, const std::string& group) {
+void move_handle(Document& doc, const Handle& h, P2 world, const std::string& group,
+                 const std::vector<RoadSection>& road) {
   // Patch vertices and bumps live in road coordinates.
   const bool on_road = h.kind == HandleKind::patch_vertex || h.kind == HandleKind::bump;
-  const P2 at = on_road ? road_of(road_sections(doc.tree()), world) : world;
+  const P2 at = on_road ? road_of(road, world) : world;
   const double x = round_to(at.x, 0.01), y = round_to(at.y, 0.01);
   switch (h.kind) {
     case HandleKind::patch_vertex:
@@ -186,14 +153,15 @@ void move_handle(Document& doc, const Handle& h, P2 world, const std::string& gr
   }
 }
 
-void scene_bounds(const Json& tree, const std::vector<RoadNode>& road_nodes, P2& lo, P2& hi) {
+void scene_bounds(const Json& tree, const std::vector<RoadSection>& road, const std::vector<RoadNode>& road_nodes,
+                  P2& lo, P2& hi) {
   lo = {1e300, 1e300}, hi = {-1e300, -1e300};
   auto grow = [&](P2 p) {
     lo.x = std::min(lo.x, p.x), lo.y = std::min(lo.y, p.y);
     hi.x = std::max(hi.x, p.x), hi.y = std::max(hi.y, p.y);
   };
   for (const RoadNode& n : road_nodes) grow({n.x, n.y});
-  for (const Handle& h : scene_handles(tree)) grow(h.pos);
+  for (const Handle& h : scene_handles(tree, road)) grow(h.pos);
   if (lo.x > hi.x) lo = {-10, -10}, hi = {10, 10};
 }
 

@@ -34,26 +34,28 @@ struct Handle {
   P2 pos;               // world
 };
 
-// j[key] when j is an object holding a number (or a string) there, else the fallback: drawing must survive any
-// document, including one a script has just made invalid.
+// j[key] when j is an object holding a number there, else the fallback: drawing must survive any document,
+// including one a script has just made invalid.
 double number_or(const Json& j, const char* key, double fallback);
-std::string text_or(const Json& j, const char* key, const std::string& fallback);
 
 constexpr double kHeadingArm_m = 5.0;  // the heading handle sits this far ahead of the start position
 
 // Patches and bumps are placed in road coordinates (s along the reference line, t to its left; docs/road.md);
 // the rest (start, guardrails, results) in plan coordinates. For a straight road the two are the same.
-// The reference line of a generated road: `straight` is one section, `sections` its list; empty for an import.
-std::vector<RoadSection> road_sections(const Json& tree);
-P2 plan_of(const std::vector<RoadSection>& sections, P2 road);
-P2 road_of(const std::vector<RoadSection>& sections, P2 plan);  // through the nearest reference-line point
+// `road` is the reference line of the road as the engine compiled it (Session::road_sections(), from
+// load_case's Model): the editor never reads the road's keys itself. Empty (an imported road, or none accepted
+// yet): road and plan coordinates are taken as the same.
+P2 plan_of(const std::vector<RoadSection>& road, P2 road_point);
+P2 road_of(const std::vector<RoadSection>& road, P2 plan);  // through the nearest reference-line point
 
-std::vector<Handle> scene_handles(const Json& tree);
+std::vector<Handle> scene_handles(const Json& tree, const std::vector<RoadSection>& road);
 // Index of the handle nearest to `screen` within radius_px, or -1.
 int hit_test(const std::vector<Handle>& handles, const View& view, P2 screen, double radius_px);
 // Puts the handle at `world` (rounded to 1 cm, headings to 0.1 deg); one undo step per `group`.
-void move_handle(Document& doc, const Handle& handle, P2 world, const std::string& group);
+void move_handle(Document& doc, const Handle& handle, P2 world, const std::string& group,
+                 const std::vector<RoadSection>& road);
 // Box around the road's nodes (the compiled road, as drawn) and every handle.
-void scene_bounds(const Json& tree, const std::vector<RoadNode>& road_nodes, P2& lo, P2& hi);
+void scene_bounds(const Json& tree, const std::vector<RoadSection>& road, const std::vector<RoadNode>& road_nodes,
+                  P2& lo, P2& hi);
 
 }  // namespace crashsim::editor

@@ -42,6 +42,11 @@ std::string Session::own_path(std::string message, const std::string& scratch) c
   return message;
 }
 
+const std::vector<RoadSection>& Session::road_sections() const {
+  static const std::vector<RoadSection> none;
+  return road_ ? road_->sections : none;
+}
+
 const Validation& Session::validate() {
   const bool reader_due = validation_.engine_pending && !doc_.editing();
   if (validation_.revision == doc_.revision() && !reader_due) return validation_;
@@ -59,7 +64,7 @@ const Validation& Session::validate() {
     const std::string scratch = scratch_path("check");
     try {
       write_file_atomic(scratch, format_case(doc_.tree()));
-      auto road = std::make_shared<SceneInput>();
+      auto road = std::make_shared<CompiledRoad>();
       v.engine_error = own_path(engine_.check(scratch, road.get()), scratch);
       if (v.engine_error.empty()) road_ = std::move(road);
     } catch (const std::exception& e) {

@@ -42,7 +42,11 @@ class Session {
   const Validation& validate();
   const Validation& validation() const { return validation_; }
   // The road of the last document the reader accepted, as the engine compiled it (no vehicles); null before.
-  std::shared_ptr<const SceneInput> road() const { return road_; }
+  std::shared_ptr<const SceneInput> road() const {
+    return road_ ? std::shared_ptr<const SceneInput>(road_, &road_->scene) : nullptr;
+  }
+  // That road's reference line (road coordinates of patches and bumps); empty before, and for an imported road.
+  const std::vector<RoadSection>& road_sections() const;
   // The error for one field (range or the reader's), "" if none.
   std::string error_at(const std::string& pointer) const;
 
@@ -74,7 +78,7 @@ class Session {
   Document doc_;
   std::string path_;
   Validation validation_;
-  std::shared_ptr<const SceneInput> road_;
+  std::shared_ptr<const CompiledRoad> road_;
   std::string status_;
 
   std::thread worker_;

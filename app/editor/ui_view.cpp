@@ -28,7 +28,7 @@ void interact(Session& s, UiState& ui, const std::vector<Handle>& handles, int h
     ui.view.pan_px(io.MouseDelta.x, io.MouseDelta.y);
   if (ImGui::IsItemClicked(ImGuiMouseButton_Left)) ui.drag = hot;
   if (ui.drag >= 0 && ui.drag < static_cast<int>(handles.size()) && ImGui::IsMouseDown(ImGuiMouseButton_Left))
-    move_handle(s.doc(), handles[ui.drag], ui.view.to_world(mouse), "drag");
+    move_handle(s.doc(), handles[ui.drag], ui.view.to_world(mouse), "drag", s.road_sections());
   if (ui.drag >= 0 && !ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
     ui.drag = -1;
     s.doc().end_group();
@@ -99,14 +99,14 @@ void draw_top_view(Session& s, UiState& ui, float height_px) {
   const std::shared_ptr<const SceneInput> road = s.road();
   if (!ui.fitted) {
     P2 lo, hi;
-    scene_bounds(tree, road ? road->road_nodes : std::vector<RoadNode>{}, lo, hi);
+    scene_bounds(tree, s.road_sections(), road ? road->road_nodes : std::vector<RoadNode>{}, lo, hi);
     ui.view.fit(lo, hi);
     ui.fitted = true;
   }
   ImGui::InvisibleButton("top view", size,
                          ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
                              ImGuiButtonFlags_MouseButtonMiddle);
-  const std::vector<Handle> handles = scene_handles(tree);
+  const std::vector<Handle> handles = scene_handles(tree, s.road_sections());
   const ImGuiIO& io = ImGui::GetIO();
   const int hot = ui.drag >= 0 ? ui.drag
                   : ImGui::IsItemHovered() ? hit_test(handles, ui.view, {io.MousePos.x, io.MousePos.y}, 7.0)
