@@ -84,16 +84,15 @@ TEST_CASE("stick-slip: pressure hysteresis of the seal friction is 2 F_static / 
   // Apply, then lower the pedal slightly: the piston stays stuck (pressure unchanged) while the force change is
   // smaller than the breakaway force; a larger drop makes it slide back.
   const BrakeParams bp = preset("mid_sedan", R"({"abs": false, "master_friction_N": 30, "master_static_friction_N": 40})");
-  BrakeState s;
-  const BrakeModel bp_m = compile_brakes(bp, 5e-4);
-  brakes_init(bp_m, s);
-  BrakeOutputs o;
-  run(bp_m, s, [](double t) { return 100.0 * std::min(1.0, t / 0.05); }, 1.0, 5e-4, [&](double, const BrakeOutputs& x) { o = x; });
+  test::Rig rig(bp, 5e-4);
+  const BrakeState& s = rig.state;
+  const BrakeOutputs& o = rig.out;
+  rig.apply([](double t) { return 100.0 * std::min(1.0, t / 0.05); }, 1.0);
   const double p_applied = o.p_wheel_Pa[kFL], x_applied = s.x1;
-  run(bp_m, s, [](double) { return 100.0 - 5.0 / 24.0; }, 0.5, 5e-4, [&](double, const BrakeOutputs& x) { o = x; });
+  rig.apply([](double) { return 100.0 - 5.0 / 24.0; }, 0.5);
   CHECK(s.x1 == doctest::Approx(x_applied).epsilon(1e-9));  // 5 N at the pushrod < 40 N: stuck
   CHECK(o.p_wheel_Pa[kFL] == doctest::Approx(p_applied).epsilon(1e-4));
-  run(bp_m, s, [](double) { return 100.0 - 200.0 / 24.0; }, 0.5, 5e-4, [&](double, const BrakeOutputs& x) { o = x; });
+  rig.apply([](double) { return 100.0 - 200.0 / 24.0; }, 0.5);
   CHECK(s.x1 < x_applied);  // 200 N drop: slides back
   // Sliding back, friction now helps hold pressure: p = (push - spring + F_c) / S.
   const double S = master_area(bp), g = s.x1 - s.x2;
@@ -131,9 +130,11 @@ TEST_CASE("validation 2: a pressure step travels the line at the Korteweg speed"
 TEST_CASE("validation 3: sudden valve closure gives the Joukowsky surge rho a dv") {
   // 20 bar at the line start drives a steady flow into a caliper with a long soft stroke; then the inlet valve
   // shuts in one sub-step.
-  const std::string common = R"(, "front": {"line_length_m": 4.0, "hose_length_m": 0.0, "pad_clearance_mm": 2.0,
-      "seal_pressure_bar": 0.05}, "prescribed_pressure": {"wheel": "fl", "position": 0.0, "pressure_bar": 20})";
-  const BrakeParams open = tube_rig(common);
+  // tube_rig's lines, the front one with a long soft stroke (the reader refuses a second "front" key).
+  const BrakeParams open = preset("mid_sedan", R"({"abs": false,
+      "front": {"line_length_m": 4.0, "hose_length_m": 0.0, "pad_clearance_mm": 2.0, "seal_pressure_bar": 0.05},
+      "rear": {"line_length_m": 4.0, "hose_length_m": 0.0},
+      "prescribed_pressure": {"wheel": "fl", "position": 0.0, "pressure_bar": 20}})");
   BrakeParams shut = open;
   shut.abs.stuck_valve[kFL] = kAbsHold;
   BrakeState s;
@@ -222,12 +223,8 @@ TEST_CASE("validation 5: with one circuit lost the other keeps its full pressure
 }
 
 TEST_CASE("braked_wheels is realised by isolating lines") {
-  const BrakeParams bp = preset("mid_sedan", R"({"abs": false, "braked_wheels": "front"})");
-  BrakeState s;
-  const BrakeModel bp_m = compile_brakes(bp, 5e-4);
-  brakes_init(bp_m, s);
-  BrakeOutputs o;
-  run(bp_m, s, [](double) { return 200.0; }, 0.5, 5e-4, [&](double, const BrakeOutputs& x) { o = x; });
+  test::Rig rig(preset("mid_sedan", R"({"abs": false, "braked_wheels": "front"})"), 5e-4);
+  const BrakeOutputs& o = rig.apply([](double) { return 200.0; }, 0.5);
   CHECK(o.p_wheel_Pa[kFL] > 50 * kBar);
   CHECK(o.torque_capacity_Nm[kRL] == 0.0);
   CHECK(o.p_secondary_Pa > 50 * kBar);  // the rear circuit is pressurised up to its closed outlets

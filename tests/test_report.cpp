@@ -181,6 +181,17 @@ void seal(const std::string& dir) {
   fs::remove_all(parts);
 }
 
+// DIR sealed and reported on: the report, checked to be self-contained with `figures` numbered figures.
+std::string sealed_report(const std::string& dir, size_t figures) {
+  seal(dir);
+  const auto r = run_crashsim("report " + dir);
+  REQUIRE_MESSAGE(r.exit_code == 0, r.out);
+  const std::string html = slurp(dir + "/report.html");
+  check_self_contained(html, dir);
+  check_numbering(html, "Figure", figures);
+  return html;
+}
+
 // A short run with every picture, once for all test cases that read a run's outputs.
 const std::string& default_run() {
   static const std::string dir = [] {
@@ -399,12 +410,7 @@ TEST_CASE("reconstruction and uncertainty sections from fixture files (the keys 
   // Stand-ins for the pictures reconstruct draws (any PNG will do for the report).
   fs::copy_file(run + "/trajectory.png", dir + "/evidence.png");
   fs::copy_file(run + "/charts/accelerations.png", dir + "/profile_0.png");
-  seal(dir);
-  const auto r = run_crashsim("report " + dir);
-  REQUIRE_MESSAGE(r.exit_code == 0, r.out);
-  const std::string html = slurp(dir + "/report.html");
-  check_self_contained(html, dir);
-  check_numbering(html, "Figure", 10);
+  const std::string html = sealed_report(dir, 10);
   CHECK(contains(html, "<code class=\"pointer\">/initial<wbr />/speed_kmh</code></td><td>km/h</td><td class=\"n\">61.84"));
   CHECK(contains(html, "60.9 … 62.7"));
   CHECK(contains(html, "<strong>no</strong>: the evidence does not fix it"));
@@ -426,12 +432,7 @@ TEST_CASE("reconstruction and uncertainty sections from fixture files (the keys 
   fs::copy_file(run + "/trajectory.png", mc + "/paths.png");
   fs::copy_file(run + "/charts/accelerations.png", mc + "/charts/distribution_stop_distance_m.png");
   fs::copy_file(run + "/charts/wheel_pressures.png", mc + "/tornado.png");
-  seal(mc);
-  const auto u = run_crashsim("report " + mc);
-  REQUIRE_MESSAGE(u.exit_code == 0, u.out);
-  const std::string uh = slurp(mc + "/report.html");
-  check_self_contained(uh, mc);
-  check_numbering(uh, "Figure", 3);
+  const std::string uh = sealed_report(mc, 3);
   CHECK(contains(uh, "2000 samples, 3 of them failed"));
   CHECK(contains(uh, "<th scope=\"col\" class=\"n\">p97.5</th>"));
   CHECK(contains(uh, "41.4<br /><span class=\"ci\">(41 … 41.8)</span>"));

@@ -1,8 +1,10 @@
 // The case's "vehicle" object and the preset files in assets/vehicles/: same keys in both; the preset
 // is read first, then every key in the case overrides it. Units are in the key names.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "case/reader.h"
 #include "crashsim/units.h"
@@ -11,6 +13,12 @@
 namespace crashsim {
 
 namespace {
+
+// An axle pair: front_KEY into v[0], rear_KEY into v[1].
+void read_pair(ObjReader& r, const std::string& key, Range range, std::array<double, 2>& v) {
+  v[0] = r.number(("front_" + key).c_str(), range, v[0]);
+  v[1] = r.number(("rear_" + key).c_str(), range, v[1]);
+}
 
 // Reads every vehicle key present in r over the current values of p. Returns mass_kg if given.
 std::optional<double> read_fields(ObjReader& r, VehicleParams& p) {
@@ -25,28 +33,20 @@ std::optional<double> read_fields(ObjReader& r, VehicleParams& p) {
   p.body_inertia_kgm2.x() = r.number("roll_inertia_kgm2", Range{1, 1e6}, p.body_inertia_kgm2.x());
   p.body_inertia_kgm2.y() = r.number("pitch_inertia_kgm2", Range{1, 1e6}, p.body_inertia_kgm2.y());
   p.body_inertia_kgm2.z() = r.number("yaw_inertia_kgm2", Range{1, 1e6}, p.body_inertia_kgm2.z());
-  p.axle_mass_kg[0] = r.number("front_axle_mass_kg", Range{1, 5000}, p.axle_mass_kg[0]);
-  p.axle_mass_kg[1] = r.number("rear_axle_mass_kg", Range{1, 5000}, p.axle_mass_kg[1]);
-  p.axle_roll_inertia_kgm2[0] = r.number("front_axle_roll_inertia_kgm2", Range{0.1, 5000}, p.axle_roll_inertia_kgm2[0]);
-  p.axle_roll_inertia_kgm2[1] = r.number("rear_axle_roll_inertia_kgm2", Range{0.1, 5000}, p.axle_roll_inertia_kgm2[1]);
+  read_pair(r, "axle_mass_kg", Range{1, 5000}, p.axle_mass_kg);
+  read_pair(r, "axle_roll_inertia_kgm2", Range{0.1, 5000}, p.axle_roll_inertia_kgm2);
   p.wheel_mass_kg = r.number("wheel_mass_kg", Range{0.5, 500}, p.wheel_mass_kg);
   p.wheel_radius_m = r.number("wheel_radius_m", Range{0.15, 1.0}, p.wheel_radius_m);
   p.wheel_spin_inertia_kgm2 = r.number("wheel_spin_inertia_kgm2", Range{0.05, 100}, p.wheel_spin_inertia_kgm2);
   p.cg_to_front_axle_m = r.number("cg_to_front_axle_m", Range{0.2, 5}, p.cg_to_front_axle_m);
   p.cg_to_rear_axle_m = r.number("cg_to_rear_axle_m", Range{0.2, 5}, p.cg_to_rear_axle_m);
   p.cg_height_m = r.number("cg_height_m", Range{0.2, 2.5}, p.cg_height_m);
-  p.track_m[0] = r.number("front_track_m", Range{0.8, 3}, p.track_m[0]);
-  p.track_m[1] = r.number("rear_track_m", Range{0.8, 3}, p.track_m[1]);
-  p.spring_N_per_m[0] = r.number("front_spring_N_per_m", Range{1e3, 1e6}, p.spring_N_per_m[0]);
-  p.spring_N_per_m[1] = r.number("rear_spring_N_per_m", Range{1e3, 1e6}, p.spring_N_per_m[1]);
-  p.damper_Ns_per_m[0] = r.number("front_damper_Ns_per_m", Range{0, 1e5}, p.damper_Ns_per_m[0]);
-  p.damper_Ns_per_m[1] = r.number("rear_damper_Ns_per_m", Range{0, 1e5}, p.damper_Ns_per_m[1]);
-  p.antiroll_Nm_per_rad[0] = r.number("front_antiroll_Nm_per_rad", Range{0, 1e6}, p.antiroll_Nm_per_rad[0]);
-  p.antiroll_Nm_per_rad[1] = r.number("rear_antiroll_Nm_per_rad", Range{0, 1e6}, p.antiroll_Nm_per_rad[1]);
-  p.jounce_travel_m[0] = r.number("front_jounce_travel_m", Range{0.01, 0.5}, p.jounce_travel_m[0]);
-  p.jounce_travel_m[1] = r.number("rear_jounce_travel_m", Range{0.01, 0.5}, p.jounce_travel_m[1]);
-  p.rebound_travel_m[0] = r.number("front_rebound_travel_m", Range{0.01, 0.5}, p.rebound_travel_m[0]);
-  p.rebound_travel_m[1] = r.number("rear_rebound_travel_m", Range{0.01, 0.5}, p.rebound_travel_m[1]);
+  read_pair(r, "track_m", Range{0.8, 3}, p.track_m);
+  read_pair(r, "spring_N_per_m", Range{1e3, 1e6}, p.spring_N_per_m);
+  read_pair(r, "damper_Ns_per_m", Range{0, 1e5}, p.damper_Ns_per_m);
+  read_pair(r, "antiroll_Nm_per_rad", Range{0, 1e6}, p.antiroll_Nm_per_rad);
+  read_pair(r, "jounce_travel_m", Range{0.01, 0.5}, p.jounce_travel_m);
+  read_pair(r, "rebound_travel_m", Range{0.01, 0.5}, p.rebound_travel_m);
   p.bump_stop_stiffness_N_per_m = r.number("bump_stop_stiffness_N_per_m", Range{1e3, 1e7}, p.bump_stop_stiffness_N_per_m);
   p.rebound_stop_stiffness_N_per_m =
       r.number("rebound_stop_stiffness_N_per_m", Range{1e3, 1e7}, p.rebound_stop_stiffness_N_per_m);
