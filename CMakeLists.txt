@@ -17,6 +17,7 @@ add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-fast-math)
 add_compile_definitions(EIGEN_DONT_VECTORIZE)
 
 option(CRASHSIM_EDITOR "Build the Dear ImGui case editor (needs GLFW)" ON)
+option(CRASHSIM_BENCH "Build the benchmarks in bench/ (off in the sanitizer build)" ON)
 option(CRASHSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; see tools/fuzz)" OFF)
 
 find_package(PkgConfig REQUIRED)
@@ -38,4 +39,6 @@ endif()
 
 enable_testing()
 add_subdirectory(tests)
-add_subdirectory(bench)
+if(CRASHSIM_BENCH)
+  add_subdirectory(bench)
+endif()

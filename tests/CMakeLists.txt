@@ -2,6 +2,13 @@
 add_library(crashsim_doctest_main OBJECT doctest_main.cpp)
 target_link_libraries(crashsim_doctest_main PUBLIC doctest::doctest)
 
+# Sanitizer builds run the same tests several times slower (tools/test --sanitize sets 4).
+set(CRASHSIM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Multiplies every test's timeout")
+function(crashsim_test_timeout seconds)
+  math(EXPR scaled "${seconds} * ${CRASHSIM_TEST_TIMEOUT_SCALE}")
+  set_tests_properties(${ARGN} PROPERTIES TIMEOUT ${scaled})
+endfunction()
+
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -17,10 +24,10 @@ foreach(src ${TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE CRASHSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              CRASHSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+  crashsim_test_timeout(300 ${name})
 endforeach()
 # Reconstruction runs a few hundred short simulations per test case: ~30 s of CPU, far longer on a loaded machine.
-set_tests_properties(test_reconstruct PROPERTIES TIMEOUT 1200)
+crashsim_test_timeout(1200 test_reconstruct)
 # The report runs a reconstruction and a study with --report (and Chromium); uncertainty interrupts and resumes
 # studies: a minute or two of CPU each, far longer on a loaded machine.
-set_tests_properties(test_report test_uncertainty PROPERTIES TIMEOUT 900)
+crashsim_test_timeout(900 test_report test_uncertainty)
