@@ -181,6 +181,11 @@ void seal(const std::string& dir) {
   fs::remove_all(parts);
 }
 
+// Every one of `parts` occurs in `html`.
+void check_contains(const std::string& html, std::initializer_list<const char*> parts) {
+  for (const char* part : parts) CHECK_MESSAGE(contains(html, part), part);
+}
+
 // DIR sealed and reported on: the report, checked to be self-contained with `figures` numbered figures.
 std::string sealed_report(const std::string& dir, size_t figures) {
   seal(dir);
@@ -411,18 +416,19 @@ TEST_CASE("reconstruction and uncertainty sections from fixture files (the keys 
   fs::copy_file(run + "/trajectory.png", dir + "/evidence.png");
   fs::copy_file(run + "/charts/accelerations.png", dir + "/profile_0.png");
   const std::string html = sealed_report(dir, 10);
-  CHECK(contains(html, "<code class=\"pointer\">/initial<wbr />/speed_kmh</code></td><td>km/h</td><td class=\"n\">61.84"));
-  CHECK(contains(html, "60.9 … 62.7"));
-  CHECK(contains(html, "<strong>no</strong>: the evidence does not fix it"));
-  CHECK(contains(html, "<td>rest position (survey); simulated heading 0.1 deg</td><td class=\"n\">0.04 m, 0.2 deg</td>"
-                       "<td class=\"n\">0.17</td>"));
-  CHECK(contains(html, "front-left skid mark; not found in the fitted run"));
-  CHECK(contains(html, "EDR &lt;A&amp;B&gt;; simulated 58.7 km/h</td><td class=\"n\">-1.3 km/h</td>"));
-  CHECK(contains(html, "412 evaluations"));
-  CHECK(contains(html, "Evidence drawn over the simulated run of the fitted case: rest-position outlines"));
-  CHECK(contains(html, "Profile of the objective over /initial/speed_kmh: the interval"));
-  CHECK(contains(html, "<span class=\"file\">(best/charts/fig15_braking_dynamics.png)</span>"));
-  CHECK(contains(html, "href=\"#reconstruction\""));
+  check_contains(html, {
+      "<code class=\"pointer\">/initial<wbr />/speed_kmh</code></td><td>km/h</td><td class=\"n\">61.84",
+      "60.9 … 62.7",
+      "<strong>no</strong>: the evidence does not fix it",
+      "<td>rest position (survey); simulated heading 0.1 deg</td><td class=\"n\">0.04 m, 0.2 deg</td>"
+       "<td class=\"n\">0.17</td>",
+      "front-left skid mark; not found in the fitted run",
+      "EDR &lt;A&amp;B&gt;; simulated 58.7 km/h</td><td class=\"n\">-1.3 km/h</td>",
+      "412 evaluations",
+      "Evidence drawn over the simulated run of the fitted case: rest-position outlines",
+      "Profile of the objective over /initial/speed_kmh: the interval",
+      "<span class=\"file\">(best/charts/fig15_braking_dynamics.png)</span>",
+      "href=\"#reconstruction\""});
   CHECK(!contains(html, "href=\"#uncertainty\""));
 
   const std::string mc = scratch_dir("report/uncertainty");
@@ -433,10 +439,11 @@ TEST_CASE("reconstruction and uncertainty sections from fixture files (the keys 
   fs::copy_file(run + "/charts/accelerations.png", mc + "/charts/distribution_stop_distance_m.png");
   fs::copy_file(run + "/charts/wheel_pressures.png", mc + "/tornado.png");
   const std::string uh = sealed_report(mc, 3);
-  CHECK(contains(uh, "2000 samples, 3 of them failed"));
-  CHECK(contains(uh, "<th scope=\"col\" class=\"n\">p97.5</th>"));
-  CHECK(contains(uh, "41.4<br /><span class=\"ci\">(41 … 41.8)</span>"));
-  CHECK(contains(uh, "78.1<br /><span class=\"ci\">(77.5 … 78.9)</span>"));
+  check_contains(uh, {
+      "2000 samples, 3 of them failed",
+      "<th scope=\"col\" class=\"n\">p97.5</th>",
+      "41.4<br /><span class=\"ci\">(41 … 41.8)</span>",
+      "78.1<br /><span class=\"ci\">(77.5 … 78.9)</span>"});
   // An output that never occurs: its count and dashes; no sensitivities for it.
   CHECK(contains(uh, "<code class=\"pointer\">impact_speed_kmh</code></td><td>km/h</td><td class=\"n\">0</td>"
                      "<td class=\"n\">–</td>"));
