@@ -84,7 +84,7 @@ TEST_CASE("stick-slip: pressure hysteresis of the seal friction is 2 F_static / 
   // Apply, then lower the pedal slightly: the piston stays stuck (pressure unchanged) while the force change is
   // smaller than the breakaway force; a larger drop makes it slide back.
   const BrakeParams bp = preset("mid_sedan", R"({"abs": false, "master_friction_N": 30, "master_static_friction_N": 40})");
-  test::Rig rig(bp, 5e-4);
+  test::BrakeRig rig(bp, 5e-4);
   const BrakeState& s = rig.state;
   const BrakeOutputs& o = rig.out;
   rig.apply([](double t) { return 100.0 * std::min(1.0, t / 0.05); }, 1.0);
@@ -223,7 +223,7 @@ TEST_CASE("validation 5: with one circuit lost the other keeps its full pressure
 }
 
 TEST_CASE("braked_wheels is realised by isolating lines") {
-  test::Rig rig(preset("mid_sedan", R"({"abs": false, "braked_wheels": "front"})"), 5e-4);
+  test::BrakeRig rig(preset("mid_sedan", R"({"abs": false, "braked_wheels": "front"})"), 5e-4);
   const BrakeOutputs& o = rig.apply([](double) { return 200.0; }, 0.5);
   CHECK(o.p_wheel_Pa[kFL] > 50 * kBar);
   CHECK(o.torque_capacity_Nm[kRL] == 0.0);
