@@ -109,7 +109,7 @@ TEST_CASE("optimal preview on a circle at the single-track model's steady state 
     view.position_m = Vec2(R * std::sin(chi), R * (1 - std::cos(chi)));
     view.yaw_rad = chi - beta, view.yaw_rate_radps = r, view.speed_mps = std::hypot(u, v);
     view.velocity_mps = Vec2(std::cos(chi), std::sin(chi)) * view.speed_mps;
-    DriverState s;
+    DriverScratch s;
     const double steer = preview_steer(f, st, view, s);
     MESSAGE("u " << u << " m/s: preview " << steer << " rad, steady state " << delta << " rad");
     CHECK(steer == doctest::Approx(delta).epsilon(0.01));
@@ -124,7 +124,7 @@ TEST_CASE("optimal preview: a car beside a straight path steers towards it, more
   const auto steer_at = [&](double y) {
     DriverView view;
     view.position_m = Vec2(0, y), view.velocity_mps = Vec2(20, 0), view.speed_mps = 20;
-    DriverState s;
+    DriverScratch s;
     return preview_steer(f, st, view, s);
   };
   CHECK(steer_at(0.0) == doctest::Approx(0.0));

@@ -86,10 +86,11 @@ double forward_speed(const DriverView& v) {
   return std::cos(v.yaw_rad) * v.velocity_mps.x() + std::sin(v.yaw_rad) * v.velocity_mps.y();
 }
 
-double follow_path(const PathFollowing& f, const VehicleModel& vm, const DriverView& v, double dt, DriverState& s) {
+double follow_path(const PathFollowing& f, const VehicleModel& vm, const DriverView& v, double dt, DriverState& s,
+                   DriverScratch& k) {
   const VehicleParams& p = vm.params;
   const SingleTrack model = single_track(vm);
-  const double steer = preview_steer(f, model, v, s);
+  const double steer = preview_steer(f, model, v, k);
   const double u = std::max(forward_speed(v), kModelSpeed_mps);
   if (v.speed_mps > kIntegralSpeed_mps) {
     // The steer the model needs for the yaw rate the car has: the integral closes the gap to what is asked of it.
@@ -175,9 +176,9 @@ SingleTrack single_track(const VehicleModel& vm) {
   return m;
 }
 
-double preview_steer(const PathFollowing& f, const SingleTrack& model, const DriverView& v, DriverState& s) {
-  const Projection pr = project(f.path, v.position_m, s.path_segment);
-  s.path_segment = pr.segment;
+double preview_steer(const PathFollowing& f, const SingleTrack& model, const DriverView& v, DriverScratch& k) {
+  const Projection pr = project(f.path, v.position_m, k.path_segment);
+  k.path_segment = pr.segment;
   const double u = std::max(forward_speed(v), kModelSpeed_mps);
   const double h = f.preview_time_s / kPreviewPoints;
   const Discrete sys = discretize(model, u, h);
@@ -214,7 +215,8 @@ void driver_init(const Driver& d, const DriverView& start, DriverState& s) {
   s.last_t_s = start.t_s, s.last_x_m = start.position_m.x();
 }
 
-DriverCommand driver_step(const Driver& d, const VehicleModel& vm, const DriverView& v, double dt, DriverState& s) {
+DriverCommand driver_step(const Driver& d, const VehicleModel& vm, const DriverView& v, double dt, DriverState& s,
+                          DriverScratch& k) {
   DriverCommand c;
   c.engaged = d.drives();
   if (d.reaction) watch_trigger(*d.reaction, v, s);
@@ -230,7 +232,7 @@ DriverCommand driver_step(const Driver& d, const VehicleModel& vm, const DriverV
   if (acting && !d.reaction->steering_wheel_rad.points.empty())
     c.steering_wheel_rad = d.reaction->steering_wheel_rad.at(v.t_s - s.action_t_s);
   else if (d.path)
-    c.steering_wheel_rad = follow_path(*d.path, vm, v, dt, s);
+    c.steering_wheel_rad = follow_path(*d.path, vm, v, dt, s, k);
   else
     c.steering_wheel_rad = d.steering_wheel_rad.at(v.t_s);
   s.steering_wheel_rad = c.steering_wheel_rad;

@@ -63,11 +63,11 @@ void drive_inputs(const WorldVehicle& w, double t_s, VehicleSimState& s) {
 // One vehicle over one dt from world time t_s: driver (who sees every vehicle's CG at the step's start), brakes,
 // powertrain, then its RK4 step.
 StepStatus step_vehicle(const Model& m, const WorldVehicle& w, double t_s, const Vec2* positions, VehicleSimState& s,
-                        VehicleScratch& k) {
+                        VehicleScratch& k, DriverScratch& dk) {
   const double dt = m.sim.dt_s;
   DriverView view = driver_view(s, t_s);
   view.vehicle_positions_m = positions, view.vehicles = static_cast<int>(m.vehicles.size());
-  s.command = driver_step(w.driver, w.vehicle_model, view, dt, s.driver);
+  s.command = driver_step(w.driver, w.vehicle_model, view, dt, s.driver, dk);
   s.pedal_force_N = s.command.pedal_force_N;
   const PerWheel<double> capacity_before = s.brake_out.torque_capacity_Nm;
   brakes_advance(*w.brake_model, s.brakes, brake_inputs(w, s, t_s), dt, s.brake_out);
@@ -140,7 +140,8 @@ StepStatus step(const Model& m, State& s, Scratch& scratch) {
   std::array<Vec2, kMaxVehicles> positions;
   for (size_t k = 0; k < m.vehicles.size(); ++k) positions[k] = s.vehicles[k].vehicle_out.position.head<2>();
   for (size_t k = 0; k < m.vehicles.size(); ++k) {
-    const StepStatus status = step_vehicle(m, m.vehicles[k], s.t_s, positions.data(), s.vehicles[k], scratch.vehicles[k]);
+    const StepStatus status = step_vehicle(m, m.vehicles[k], s.t_s, positions.data(), s.vehicles[k], scratch.vehicles[k],
+                                               scratch.drivers[k]);
     // Divergence outranks a lost ground: the first vehicle of the worse kind is the one reported.
     if (status != StepStatus::ok && (world == StepStatus::ok || (world == StepStatus::no_ground && status == StepStatus::diverged)))
       world = status, s.failed_vehicle = static_cast<int>(k);

@@ -83,10 +83,14 @@ struct DriverState {
   double speed_integral = 0;
   double curvature_integral_rad = 0;  // road-wheel angle
   double steering_wheel_rad = 0;      // last command (rate limit)
-  int path_segment = -1;              // search hint; -1: search the whole path
   double trigger_t_s = -1, action_t_s = -1;
   double last_t_s = 0, last_x_m = 0;  // the previous step's start, for the position trigger's exact time
   double last_distance_m = -1;        // ... and the proximity trigger's (-1: no previous step)
+};
+
+// A pure speed-up of the driver (held in the world's Scratch): a fresh one gives the same commands.
+struct DriverScratch {
+  int path_segment = -1;  // the path segment nearest the car at the last step: search hint; -1: search the whole path
 };
 
 // What the driver sees at the start of a step: its own vehicle, and the CG positions of the world's vehicles at the
@@ -105,12 +109,13 @@ struct DriverCommand {
 };
 
 void driver_init(const Driver&, const DriverView& start, DriverState&);
-DriverCommand driver_step(const Driver&, const VehicleModel&, const DriverView&, double dt, DriverState&);
+DriverCommand driver_step(const Driver&, const VehicleModel&, const DriverView&, double dt, DriverState&,
+                          DriverScratch&);
 
 // The throttle that holds speed v in `gear` on a level road against rolling resistance and aerodynamic drag.
 double level_road_throttle(const VehicleParams&, const VehicleEnv&, double speed_mps, int gear);
 
 // The road-wheel angle of the optimal preview (before the integral and the rate limit; exposed for tests), rad, + left.
-double preview_steer(const PathFollowing&, const SingleTrack&, const DriverView&, DriverState&);
+double preview_steer(const PathFollowing&, const SingleTrack&, const DriverView&, DriverScratch&);
 
 }  // namespace crashsim

@@ -40,8 +40,9 @@ struct State {
 // State copied at any step and resumed with Scratch(m) continues the run exactly.
 struct Scratch {
   std::vector<VehicleScratch> vehicles;  // as Model::vehicles: first RK stage, tyre curve memos, ground hints
+  std::vector<DriverScratch> drivers;    // as Model::vehicles: path search hints
   Scratch() = default;
-  explicit Scratch(const Model& m) : vehicles(m.vehicles.size()) {}
+  explicit Scratch(const Model& m) : vehicles(m.vehicles.size()), drivers(m.vehicles.size()) {}
 };
 
 // The state at t = 0 (every vehicle settled on the road); `k` is sized for m and reset.
