@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "case/parse_collision.h"
@@ -25,11 +26,16 @@ struct Plane : Terrain {
   }
 };
 
-// A vehicle preset as a case reads it (a minimal one-vehicle case).
-VehicleParams preset(const char* name) {
-  const std::string text = std::string(R"({"schema": "crashsim-case/1", "name": "preset", "vehicle": {"preset": ")") +
-                           name + R"("}, "road": {"length_m": 20},)" R"( "initial": {"x_m": 1, "y_m": 0, "heading_deg": 0, "speed_kmh": 0}})";
-  return load_case_text(text, "preset.json", test::case_options()).vehicles.front().params();
+// A vehicle preset as a case reads it (a minimal one-vehicle case), read once per name: loading a case is most of
+// what building a Car costs (the suite runs under AddressSanitizer in CI).
+const VehicleParams& preset(const std::string& name) {
+  static std::map<std::string, VehicleParams> cache;
+  const auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  const std::string text = R"({"schema": "crashsim-case/1", "name": "preset", "vehicle": {"preset": ")" + name +
+                           R"("}, "road": {"length_m": 20},)" R"( "initial": {"x_m": 1, "y_m": 0, "heading_deg": 0, "speed_kmh": 0}})";
+  return cache.emplace(name, load_case_text(text, "preset.json", test::case_options()).vehicles.front().params())
+      .first->second;
 }
 
 struct Car {
@@ -517,9 +523,11 @@ TEST_CASE("contour contact: struck edge, common chord, depth, order of the pair"
   int found = 0;
   for (const double heading : {-110.0, -125.0, -150.0}) {
     const Vec2 dir(std::cos((heading + 180) * kPi / 180), std::sin((heading + 180) * kPi / 180));
+    // Settled once; on the level plane moving it is setting its CG (vehicle_init at each place gave the same state).
+    Car d = car("compact_car", road, 0, 0, heading, 0);
+    level(d);
     for (double r = 4.0; r > 1.5; r -= 0.005) {
-      Car d = car("compact_car", road, 1.9 + r * dir.x(), 0.8 + r * dir.y(), heading, 0);
-      level(d);
+      d.s.x[vs::kX] = 1.9 + r * dir.x(), d.s.x[vs::kY] = 0.8 + r * dir.y();
       c = contour_contact(a.p, a.s, d.p, d.s);
       if (!c.touching || c.depth_m < 0.01) continue;
       const std::vector<Vec2> x = crossings(level_outline(a), level_outline(d));
@@ -528,6 +536,9 @@ TEST_CASE("contour contact: struck edge, common chord, depth, order of the pair"
       CHECK(std::abs(c.normal.dot(chord)) < 1e-9 * chord.norm());
       CHECK(c.normal.dot(Vec2(d.s.x[vs::kX], d.s.x[vs::kY])) > 0);  // toward the compact car
       CHECK((contour_contact(d.p, d.s, a.p, a.s).normal + c.normal).norm() < 1e-9);
+      Car placed = car("compact_car", road, d.s.x[vs::kX], d.s.x[vs::kY], heading, 0);  // what moving it stands for
+      level(placed);
+      CHECK(placed.s.x == d.s.x);
       ++found;
       break;
     }
