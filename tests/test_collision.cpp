@@ -226,7 +226,7 @@ TEST_CASE("apply_impulse: the seven-mass model's own response to a short force p
         sy * sp * cr - cy * sr, -sp, cp * sr, cp * cr;
     return Vec3(R * mid.r_body);
   }() - (half.x.segment<3>(vs::kX) - c.s.x.segment<3>(vs::kX));
-  apply_impulse(c.p, kicked, point, pulse.F * dt);
+  apply_impulse(c.m, kicked, point, pulse.F * dt);
   REQUIRE(vehicle_step(c.m, env, in, dt, 0.0, kicked, c.k, out) == StepStatus::ok);
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   const Vec6 d_model = with_pulse.x.segment<6>(vs::kU) - coast.x.segment<6>(vs::kU);
@@ -235,7 +235,7 @@ TEST_CASE("apply_impulse: the seven-mass model's own response to a short force p
   CHECK((d_kick.head<3>() - d_model.head<3>()).norm() < 2e-3 * d_model.head<3>().norm());
   CHECK((d_kick.tail<3>() - d_model.tail<3>()).norm() < 2e-3 * d_model.tail<3>().norm());
   // A plain rigid body of the total mass and the seven masses' inertia answers differently: the test can fail.
-  RigidBody rb = rigid_body(c.p, c.s);
+  RigidBody rb = rigid_body(c.m, c.s);
   const Vec3 w0 = rb.angular_velocity_radps;
   apply_impulse(rb, point, pulse.F * dt);
   CHECK((rb.angular_velocity_radps - w0 - d_model.tail<3>()).norm() > 2e-2 * d_model.tail<3>().norm());
@@ -243,8 +243,8 @@ TEST_CASE("apply_impulse: the seven-mass model's own response to a short force p
   VehicleState s = c.s;
   const Vec3 J(-2500, 1800, 300);
   const Vec3 v0 = point_velocity(s, point);
-  const Mat3 K = point_compliance(c.p, s, point);
-  apply_impulse(c.p, s, point, J);
+  const Mat3 K = point_compliance(c.m, s, point);
+  apply_impulse(c.m, s, point, J);
   CHECK((point_velocity(s, point) - v0 - K * J).norm() < 1e-12 * (K * J).norm());
 }
 
@@ -266,11 +266,11 @@ TEST_CASE("impulse: two real vehicles, oblique off-centre: momentum conserved to
     cp.restitution = e;
     cp.contact_friction = 0.6;
     PairState st;
-    const Momenta m0 = momenta(rigid_body(a.p, a.s), rigid_body(b.p, b.s));
+    const Momenta m0 = momenta(rigid_body(a.m, a.s), rigid_body(b.m, b.s));
     Collision rec;
-    CHECK_FALSE(collision_step(cp, a.p, a.s, b.p, b.s, 1.0, 5e-4, st, rec));
+    CHECK_FALSE(collision_step(cp, a.m, a.s, b.m, b.s, 1.0, 5e-4, st, rec));
     REQUIRE(st.active);
-    const Momenta m1 = momenta(rigid_body(a.p, a.s), rigid_body(b.p, b.s));
+    const Momenta m1 = momenta(rigid_body(a.m, a.s), rigid_body(b.m, b.s));
     CHECK((m1.P - m0.P).norm() < 1e-12 * m0.P.norm());
     CHECK((m1.L - m0.L).norm() < 1e-12 * (m0.L.norm() + m0.P.norm()));
     CHECK((m1.P - m0.P).norm() < 1e-9);
@@ -333,7 +333,7 @@ SoftRun soft_rear_end(double e, double dt, const RearEnd& set = {}) {
   cp.restitution = e;
   PairState st;
   SoftRun r;
-  r.P0 = rigid_body(a.p, a.s).momentum() + rigid_body(b.p, b.s).momentum();
+  r.P0 = rigid_body(a.m, a.s).momentum() + rigid_body(b.m, b.s).momentum();
   VehicleEnv env;
   env.terrain = &road;
   VehicleInputs in;
@@ -344,15 +344,15 @@ SoftRun soft_rear_end(double e, double dt, const RearEnd& set = {}) {
     REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
     REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
     if (!r.ended) {
-      r.ended = collision_step(cp, a.p, a.s, b.p, b.s, k * dt, dt, st, r.rec);
+      r.ended = collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.rec);
       // The striking car's CG speed set to the struck one's plus the re-contact's approach.
       if (r.ended && again) a.s.x[vs::kU] = b.s.x[vs::kU] + set.recontact_mps;
     } else {
-      r.second_ended = collision_step(cp, a.p, a.s, b.p, b.s, k * dt, dt, st, r.second);
+      r.second_ended = collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.second);
     }
     r.t_end = k * dt;
   }
-  r.P1 = rigid_body(a.p, a.s).momentum() + rigid_body(b.p, b.s).momentum();
+  r.P1 = rigid_body(a.m, a.s).momentum() + rigid_body(b.m, b.s).momentum();
   return r;
 }
 
@@ -568,7 +568,7 @@ TEST_CASE("impulse model through the world step: rear-end on a frictionless road
     REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
     REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
     Collision rec;
-    if (collision_step(cp, a.p, a.s, b.p, b.s, k * dt, dt, st, rec)) records.push_back(rec);
+    if (collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, rec)) records.push_back(rec);
   }
   REQUIRE(records.size() == 1);
   const Collision& c = records[0];
@@ -702,16 +702,23 @@ TEST_CASE("RICSAC staged collisions: soft contact delta-V on the rear-end tests 
     set.masses = {TestMass{t.c1.m, t.c1.Izz}, TestMass{t.c2.m, t.c2.Izz}};
     const SoftRun r = soft_rear_end(0.1, 5e-4, set);
     REQUIRE(r.ended);
+    // The contact runs until the target restitution is reached: the striking car's delta-V is the central impact's
+    // with the achieved restitution, (1 + e) v / (1 + m1/m2), less what the 0.1-0.6 m offset lets the bodies turn
+    // (an eccentric impulse meets a smaller effective mass). Before the contact plane was kept, test 4's outlines'
+    // normal turned 52 deg and the contact ended at 0.82 of it.
+    const double central = (1 + r.rec.restitution) * t.v1 / (1 + t.c1.m / t.c2.m);
+    MESSAGE("RICSAC " << t.test << ": central impact " << central << " m/s");
+    CHECK(r.rec.delta_v_mps[0] < central);
+    CHECK(r.rec.delta_v_mps[0] > 0.97 * central);
     const std::array<double, 2> bs = {t.dv1_bs, t.dv2_bs};
     for (int v = 0; v < 2; ++v) {
       const double rel = (r.rec.delta_v_mps[v] - bs[v]) / bs[v];
       MESSAGE("RICSAC " << t.test << " car " << v + 1 << ": soft " << r.rec.delta_v_mps[v] << " m/s, measured " << bs[v]
                         << " (" << 100 * rel << " %), restitution " << r.rec.restitution << ", crush "
                         << r.rec.crush[v].max_depth_m << " m");
-      // The bound of the impulse model's RICSAC test. Test 4 (17.3 m/s, 0.66 m of crush) comes out 27 % low for the
-      // striking car: the bodies pitch on their springs under the crush force at bumper height and the contours
-      // part before the relative speed is spent (docs/collision.md, known limits).
-      CHECK(std::abs(rel) < 0.30);
+      // Measured: within 18 % (test 4's struck car; the measured delta-V of test 4 do not conserve momentum by 40 %,
+      // the model's do). The impulse model's bound was 30 %.
+      CHECK(std::abs(rel) < 0.20);
     }
   }
 }

@@ -229,6 +229,7 @@ Model compile(Json j, const CaseSource& src, RoadReuse reuse) {
     w.vehicle_model = compile_vehicle(w.params());
     w.brake_model = std::make_shared<const BrakeModel>(compile_brakes(*w.brakes, m.sim.dt_s));
   }
+  m.pair_collision = compile_pairs(m.collision, static_cast<int>(m.vehicles.size()));
   build_road_of(m, src, reuse);
   check_vehicle_starts(m, list_form);
   check_settles(m, list_form);

@@ -128,9 +128,16 @@ void overlap(const VehicleParams& p1, const VehicleState& s1, const VehicleParam
     const double len = d.norm();
     if (len > 0) N += Vec2(d.y(), -d.x()) * (length_inside(P, Q, o.b) / len);
   }
-  ContourContact& c = o.contact;
   const Vec2 centroid = centroid6 / (3.0 * area2);
-  c.normal = N.norm() > 1e-9 ? Vec2(N.normalized()) : Vec2((c2 - c1).normalized());
+  o.contact.point = Vec3(centroid.x(), centroid.y(), 0.5 * (z1 + z2));
+  o.contact.area_m2 = 0.5 * area2;
+  measure_along(o, N.norm() > 1e-9 ? Vec2(N.normalized()) : Vec2((c2 - c1).normalized()));
+}
+
+void measure_along(Overlap& o, const Vec2& normal) {
+  const Polygon& q = o.common;
+  ContourContact& c = o.contact;
+  c.normal = normal;
   const Vec2 t(-c.normal.y(), c.normal.x());
   // Depth: the overlap's largest thickness along the normal. The thickness of a convex polygon is piecewise linear
   // across it, so its largest value is at a vertex; the plain extent along the normal would add width x tilt.
@@ -142,10 +149,8 @@ void overlap(const VehicleParams& p1, const VehicleState& s1, const VehicleParam
     tlo = std::min(tlo, s), thi = std::max(thi, s);
   }
   c.touching = true;
-  c.area_m2 = 0.5 * area2;
   c.depth_m = depth;
   c.width_m = thi - tlo;
-  c.point = Vec3(centroid.x(), centroid.y(), 0.5 * (z1 + z2));
 }
 
 ContourContact contour_contact(const VehicleParams& p1, const VehicleState& s1, const VehicleParams& p2,

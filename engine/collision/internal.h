@@ -27,6 +27,10 @@ struct Overlap {
 void overlap(const VehicleParams& p1, const VehicleState& s1, const VehicleParams& p2, const VehicleState& s2,
              Overlap& o);
 
+// The contact's normal, depth and width for the overlap `o.common` along a given unit normal (overlap() uses the
+// outlines' own; the soft contact keeps the plane of its first contact).
+void measure_along(Overlap& o, const Vec2& normal);
+
 // Extent of a convex polygon along direction `n` on the line {q : t . q = s}, t = n rotated +90 deg:
 // false when the line misses it.
 bool chord(const Polygon& poly, const Vec2& n, double s, double& lo, double& hi);

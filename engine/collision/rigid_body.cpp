@@ -1,6 +1,7 @@
 // The vehicle as one rigid body, and impulses into the seven-mass model (derivation: docs/collision.md).
-// The kinematics mirror engine/vehicle/vehicle.cpp: the axles and wheel nodes move horizontally with fixed body
-// points and vertically on their own coordinates, so an impulse at a body point changes only the body's (v, w),
+// The masses and body points are the compiled vehicle's (VehicleModel), and the kinematics those of
+// engine/vehicle/vehicle.cpp: the axles and wheel nodes move horizontally with fixed body points and vertically on
+// their own coordinates, so an impulse at a body point changes only the body's (v, w),
 // through the body's 6x6 block of the mass matrix. tests/test_collision.cpp checks this against vehicle_step.
 #include <Eigen/Cholesky>
 #include <cmath>
@@ -20,26 +21,17 @@ Mat3 skew(const Vec3& a) {
   return m;
 }
 
-// The six point masses (front axle, rear axle, wheel nodes fl fr rl rr) at their body points, body frame.
+// The six point masses (front axle, rear axle, wheel nodes fl fr rl rr) at their body points (body frame), as the
+// compiled vehicle places them (VehicleDerived::s_axle, s_node).
 struct PointMasses {
   std::array<double, 6> m{};
   std::array<Vec3, 6> s{};
 };
 
-PointMasses point_masses(const VehicleParams& p) {
+PointMasses point_masses(const VehicleModel& vm) {
   PointMasses pm;
-  const double h = p.cg_height_m, R = p.wheel_radius_m;
-  const std::array<double, 2> ax = {p.cg_to_front_axle_m, -p.cg_to_rear_axle_m};
-  for (int k = 0; k < 2; ++k) {
-    pm.m[k] = p.axle_mass_kg[k];
-    pm.s[k] = Vec3(ax[k], 0, -(h - R));
-  }
-  for (int w = 0; w < kWheels; ++w) {
-    const int k = w / 2;
-    const double side = (w % 2 == 0) ? 1.0 : -1.0;
-    pm.m[2 + w] = p.wheel_mass_kg;
-    pm.s[2 + w] = Vec3(ax[k], side * 0.5 * p.track_m[k], -h);
-  }
+  for (int k = 0; k < 2; ++k) pm.m[k] = vm.params.axle_mass_kg[k], pm.s[k] = vm.derived.s_axle[k];
+  for (int w = 0; w < kWheels; ++w) pm.m[2 + w] = vm.params.wheel_mass_kg, pm.s[2 + w] = vm.derived.s_node[w];
   return pm;
 }
 
@@ -50,25 +42,23 @@ std::array<double, 6> point_vertical_speeds(const StateVector& x) {
           x[kU + kNodeZ + 3]};
 }
 
-// The body block [[A, B], [B^T, D]] of the mass matrix at orientation R: A = diag(m + m_h, m + m_h, m),
-// B = -P [m_r]x, D = I_world + sum m [r]x^T P [r]x (P: horizontal projection).
-Mat6 body_mass_matrix(const VehicleParams& p, const Mat3& R) {
-  const PointMasses pm = point_masses(p);
+// The body block [[A, B], [B^T, D]] of the mass matrix at orientation R: A = diag(m + m_h, m + m_h, m) (the
+// compiled translational masses), B = -P [m_r]x, D = I_world + sum m [r]x^T P [r]x (P: horizontal projection).
+Mat6 body_mass_matrix(const VehicleModel& vm, const Mat3& R) {
+  const PointMasses pm = point_masses(vm);
   Mat3 P = Mat3::Identity();
   P(2, 2) = 0;
   Mat6 M = Mat6::Zero();
-  Mat3 D = R * p.body_inertia_kgm2.asDiagonal() * R.transpose();
+  Mat3 D = R * vm.params.body_inertia_kgm2.asDiagonal() * R.transpose();
   Vec3 m_r = Vec3::Zero();
-  double m_h = 0;
   for (int i = 0; i < 6; ++i) {
     const Vec3 r = R * pm.s[i];
     const Mat3 S = skew(r);
     D += pm.m[i] * S.transpose() * P * S;
     m_r += pm.m[i] * r;
-    m_h += pm.m[i];
   }
-  M(0, 0) = M(1, 1) = p.body_mass_kg + m_h;
-  M(2, 2) = p.body_mass_kg;
+  M(0, 0) = M(1, 1) = vm.derived.ax;
+  M(2, 2) = vm.derived.az;
   const Mat3 B = -P * skew(m_r);
   M.block<3, 3>(0, 3) = B;
   M.block<3, 3>(3, 0) = B.transpose();
@@ -89,12 +79,13 @@ Mat3 body_rotation(const StateVector& x) {
   return R;
 }
 
-RigidBody rigid_body(const VehicleParams& p, const VehicleState& s) {
+RigidBody rigid_body(const VehicleModel& vm, const VehicleState& s) {
   using namespace vs;
+  const VehicleParams& p = vm.params;
   const StateVector& x = s.x;
   const Mat3 R = body_rotation(x);
   const Vec3 v = x.segment<3>(kU), w = x.segment<3>(kU + 3);
-  const PointMasses pm = point_masses(p);
+  const PointMasses pm = point_masses(vm);
   const std::array<double, 6> zdot = point_vertical_speeds(x);
   // Every mass: offset from the body CG, velocity.
   std::array<double, 7> m{};
@@ -159,9 +150,9 @@ Vec3 point_velocity(const RigidBody& b, const Vec3& point_world) {
   return b.velocity_mps + b.angular_velocity_radps.cross(point_world - b.cg_m);
 }
 
-Mat3 point_compliance(const VehicleParams& p, const VehicleState& s, const Vec3& point_world) {
+Mat3 point_compliance(const VehicleModel& vm, const VehicleState& s, const Vec3& point_world) {
   using namespace vs;
-  const Mat6 M = body_mass_matrix(p, body_rotation(s.x));
+  const Mat6 M = body_mass_matrix(vm, body_rotation(s.x));
   const Vec3 r = point_world - s.x.segment<3>(kX);
   Eigen::Matrix<double, 6, 3> Gt;  // generalised impulse per unit J: (J, r x J)
   Gt.topRows<3>() = Mat3::Identity();
@@ -175,9 +166,9 @@ Mat3 point_compliance(const RigidBody& b, const Vec3& point_world) {
   return Mat3::Identity() / b.mass_kg - S * b.inertia_kgm2.inverse() * S;
 }
 
-void apply_impulse(const VehicleParams& p, VehicleState& s, const Vec3& point_world, const Vec3& impulse_world) {
+void apply_impulse(const VehicleModel& vm, VehicleState& s, const Vec3& point_world, const Vec3& impulse_world) {
   using namespace vs;
-  const Mat6 M = body_mass_matrix(p, body_rotation(s.x));
+  const Mat6 M = body_mass_matrix(vm, body_rotation(s.x));
   const Vec3 r = point_world - s.x.segment<3>(kX);
   Vec6 Q;
   Q.head<3>() = impulse_world;

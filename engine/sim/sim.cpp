@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "crashsim/road.h"
 #include "sim/recorder.h"
@@ -102,8 +103,8 @@ void vehicle_contacts(const Model& m, State& s) {
     const WorldVehicle &wi = m.vehicles[i], &wj = m.vehicles[j];
     VehicleSimState &si = s.vehicles[i], &sj = s.vehicles[j];
     const StateVector xi = si.vehicle.x, xj = sj.vehicle.x;
-    s.pair_ended[p] = collision_step(m.collision.for_pair(i, j), wi.params(), si.vehicle, wj.params(), sj.vehicle, t,
-                                     m.sim.dt_s, ps, s.ended[p]);
+    s.pair_ended[p] = collision_step(m.pair_collision[p], wi.vehicle_model, si.vehicle, wj.vehicle_model, sj.vehicle,
+                                     t, m.sim.dt_s, ps, s.ended[p]);
     if (si.vehicle.x != xi) vehicle_outputs(wi.vehicle_model, env_of(m, wi), si.inputs, m.sim.dt_s, t, si.vehicle, si.vehicle_out);
     if (sj.vehicle.x != xj) vehicle_outputs(wj.vehicle_model, env_of(m, wj), sj.inputs, m.sim.dt_s, t, sj.vehicle, sj.vehicle_out);
   }
@@ -130,6 +131,8 @@ void init_state(const Model& m, State& s, Scratch& scratch) {
       ps.vehicles = {static_cast<int>(i), static_cast<int>(j)};
       s.pairs.push_back(ps);
     }
+  if (m.pair_collision.size() != s.pairs.size())  // a Model not from load_case that lacks compile_pairs
+    throw std::logic_error("init_state: the model's pair_collision is not compile_pairs(collision, vehicles)");
   s.ended.resize(s.pairs.size());
   s.pair_ended.assign(s.pairs.size(), 0);
 }
@@ -206,7 +209,7 @@ Results simulate(const Model& m, const std::function<void(double)>& progress) {
   for (size_t k = 0; k < rec.size(); ++k) rec[k].finish_samples(s.vehicles[k], s.t_s, r.end_reason);
   for (size_t p = 0; p < s.pairs.size(); ++p) {  // contacts still in progress at the end
     Collision c;
-    if (r.end_reason != EndReason::diverged && collision_finish(m.collision.for_pair(s.pairs[p].vehicles[0], s.pairs[p].vehicles[1]), s.pairs[p], c))
+    if (r.end_reason != EndReason::diverged && collision_finish(m.pair_collision[p], s.pairs[p], c))
       r.collisions.push_back(c);
   }
   std::stable_sort(r.collisions.begin(), r.collisions.end(), [](const Collision& a, const Collision& b) { return a.t_s < b.t_s; });

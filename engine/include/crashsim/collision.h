@@ -49,6 +49,9 @@ struct CollisionSettings {
   // The params of vehicles i and j (i < j), their crush stiffnesses filled in.
   CollisionParams for_pair(int i, int j) const;
 };
+// for_pair of every pair i < j of `vehicles`, in the order of the world's pairs (0,1), (0,2), ..., (1,2), ...:
+// compiled once with the Model (Model::pair_collision), not looked up per step.
+std::vector<CollisionParams> compile_pairs(const CollisionSettings&, int vehicles);
 
 // The crush depth along the contact width at the deepest crush of one vehicle (soft contact).
 constexpr int kCrushStations = 9;
@@ -88,7 +91,7 @@ struct RigidBody {
   Vec3 momentum() const { return mass_kg * velocity_mps; }
 };
 
-RigidBody rigid_body(const VehicleParams&, const VehicleState&);
+RigidBody rigid_body(const VehicleModel&, const VehicleState&);
 // A plain rigid body (tests, staged-collision checks): angular momentum I w.
 RigidBody rigid_body(double mass_kg, const Mat3& inertia_kgm2, const Vec3& cg_m, const Vec3& velocity_mps,
                      const Vec3& angular_velocity_radps, double yaw_rad);
@@ -97,12 +100,12 @@ RigidBody rigid_body(double mass_kg, const Mat3& inertia_kgm2, const Vec3& cg_m,
 // an impulse J there changes that velocity by K J.
 Vec3 point_velocity(const VehicleState&, const Vec3& point_world);
 Vec3 point_velocity(const RigidBody&, const Vec3& point_world);
-Mat3 point_compliance(const VehicleParams&, const VehicleState&, const Vec3& point_world);
+Mat3 point_compliance(const VehicleModel&, const VehicleState&, const Vec3& point_world);
 Mat3 point_compliance(const RigidBody&, const Vec3& point_world);
 
 // Changes the generalised speeds (the body's v and w) so that the vehicle's linear momentum changes by J and its
 // angular momentum about any fixed point by r x J, r from that point to `point_world` (docs/collision.md).
-void apply_impulse(const VehicleParams&, VehicleState&, const Vec3& point_world, const Vec3& impulse_world);
+void apply_impulse(const VehicleModel&, VehicleState&, const Vec3& point_world, const Vec3& impulse_world);
 void apply_impulse(RigidBody&, const Vec3& point_world, const Vec3& impulse_world);
 
 // Two body contours (VehicleParams::contour_m, at bumper height, convex hull taken) at their poses.
@@ -146,13 +149,16 @@ struct PairState {
   // The loading/unloading cycle of the contact in progress: its deepest crush and force, the work done loading it,
   // and where its unloading line reaches zero force.
   double cycle_peak_m = 0, cycle_force_N = 0, cycle_work_J = 0, cycle_set_m = 0;
+  // The cycle's contact plane: its normal's direction relative to the pair's mean heading, set when the force
+  // starts, so that it turns with the bodies but not with the crushed overlap's shape (docs/collision.md).
+  double plane_rad = 0;
   std::array<CrushProfile, 2> crush{};
 };
 
 // Once per world step, after every vehicle has stepped: the pair's contact for the model of `params` (an impulse
 // exchange, or the soft contact's force over dt as equal and opposite impulses). Returns true and fills `out`
 // when a contact ended this step. Allocates nothing.
-bool collision_step(const CollisionParams&, const VehicleParams& p1, VehicleState& s1, const VehicleParams& p2,
+bool collision_step(const CollisionParams&, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
                     VehicleState& s2, double t_s, double dt_s, PairState&, Collision& out);
 // At the end of a run: the record of a contact still in progress, if any.
 bool collision_finish(const CollisionParams&, const PairState&, Collision& out);

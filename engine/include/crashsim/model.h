@@ -44,6 +44,7 @@ struct Model {
   std::vector<Guardrail> guardrails;
   std::vector<WorldVehicle> vehicles;
   CollisionSettings collision;  // between vehicles: the model for each pair, each vehicle's crush stiffness
+  std::vector<CollisionParams> pair_collision;  // compile_pairs(collision, vehicles), in State::pairs' order
 };
 
 constexpr int kMaxVehicles = 8;
