@@ -824,6 +824,40 @@ TEST_CASE("two vehicles, momentum diagram: head to tail at one scale, sums befor
   CHECK_THROWS_AS(render_momentum_png(fixture::make_run()->in, ImageOptions{}, out_path("none.png")), std::runtime_error);
 }
 
+TEST_CASE("two vehicles, momentum diagram: collinear vectors (a rear-end) keep their names apart") {
+  auto run = fixture::make_two_vehicle_run();
+  SceneInput in = run->in;
+  SceneCollision& c = in.collisions[0];
+  // A rear-end: every momentum along +x, before and after nearly the same (the gallery's second rear-end panel).
+  c.v_pre_mps = {Vec2(6.1, 0), Vec2(7.5, 0)};
+  c.v_post_mps = {Vec2(6.9, 0), Vec2(6.8, 0)};
+  const Scene sc = build_momentum_diagram(in, 1920, 1080);
+  struct Box {
+    std::string name;
+    double x0, y0, x1, y1;
+  };
+  std::vector<Box> boxes;
+  for (const Text* t : items_of<Text>(sc))
+    for (const std::string n : {"pA", "pB", "pA'", "pB'"})
+      if (t->utf8 == n) {
+        const double w = text_width(t->utf8, t->size_px, t->bold), h = t->size_px;  // centred on `at`
+        boxes.push_back({n, t->at.x - w / 2, t->at.y - h / 2, t->at.x + w / 2, t->at.y + h / 2});
+      }
+  REQUIRE(boxes.size() == 4);
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+      const Box &a = boxes[i], &b = boxes[j];
+      const bool overlap = a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+      CHECK_MESSAGE(!overlap, a.name << " and " << b.name << " overlap");
+    }
+  // Before-impact names above the line of the vectors, after-impact names below it (y down in pixels).
+  double pre_bottom = -1e300, post_top = 1e300;
+  for (const Box& b : boxes)
+    if (b.name.back() == '\'') post_top = std::min(post_top, b.y0);
+    else pre_bottom = std::max(pre_bottom, b.y1);
+  CHECK(pre_bottom < post_top);
+}
+
 TEST_CASE("two vehicles, charts: one curve per vehicle with its name in the legend, events named by vehicle") {
   auto run = fixture::make_two_vehicle_run();
   const auto figs = build_charts({&run->in}, 1920, 1080);

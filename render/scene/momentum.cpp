@@ -29,7 +29,40 @@ void arrow(Scene& sc, Px a, Px b, Color c, double width, double head, bool dashe
 
 // "27.8 kN·s at 12°": a momentum's size and its direction from the x axis, counter-clockwise.
 std::string magnitude_text(const Vec2& p) {
-  return fmt("%.1f kN\u00b7s", p.norm() * 1e-3) + fmt(" at %.0f\u00b0", std::atan2(p.y(), p.x()) * 180 / kPi);
+  // Rounded first and + 0.0, so that a direction just below the x axis reads "0", not "-0".
+  return fmt("%.1f kN\u00b7s", p.norm() * 1e-3) +
+         fmt(" at %.0f\u00b0", std::round(std::atan2(p.y(), p.x()) * 180 / kPi) + 0.0);
+}
+
+Color colour(const SceneVehicle& veh) { return rgba(veh.colour.r, veh.colour.g, veh.colour.b); }
+
+struct Box {  // a label's extent, pixels
+  double x0, y0, x1, y1;
+  bool overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+// A vector's name beside its middle: before-impact names on the upper side of the vector (the left of a vertical
+// one), after-impact names on the lower (right) side, so that collinear vectors (a rear-end, a head-on) keep their
+// names apart; a name that would still cover one placed before moves further out until it is clear.
+void place_label(Scene& sc, std::vector<Box>& placed, Px a, Px b, const std::string& name, Color col, double fs,
+                 double s, bool after) {
+  const double dx = b.x - a.x, dy = b.y - a.y, len = std::hypot(dx, dy);
+  if (len < 1e-9) return;
+  double nx = dy / len, ny = -dx / len;  // a unit normal in pixels
+  if (ny > 1e-9 || (std::abs(ny) <= 1e-9 && nx > 0)) nx = -nx, ny = -ny;  // now up (or left)
+  if (after) nx = -nx, ny = -ny;
+  const double w = text_width(name, fs, true), h = fs;
+  // Clear of the shaft: the box's half extent along the normal plus a gap.
+  double off = 8 * s + 0.5 * (std::abs(nx) * w + std::abs(ny) * h);
+  Box box{};
+  Px mid{};
+  for (int tries = 0; tries < 8; ++tries, off += h) {
+    mid = {0.5 * (a.x + b.x) + nx * off, 0.5 * (a.y + b.y) + ny * off};
+    box = {mid.x - 0.5 * w, mid.y - 0.5 * h, mid.x + 0.5 * w, mid.y + 0.5 * h};
+    if (std::none_of(placed.begin(), placed.end(), [&](const Box& q) { return q.overlaps(box); })) break;
+  }
+  placed.push_back(box);
+  sc.add(text(name, mid, fs, col, Align::center, VAlign::middle, true));
 }
 
 struct Vectors {  // kg m/s, world frame
@@ -85,23 +118,16 @@ void draw_panel(Scene& sc, const SceneInput& in, const SceneCollision& c, double
 
   // Head to tail: vehicle 0 from the origin, vehicle 1 from its tip, the sum from the origin to the end.
   const double lw = 3 * s, head = 16 * s;
+  std::vector<Box> labels;
   for (int after = 0; after < 2; ++after) {
     const auto& p = after ? m.post : m.pre;
     const Vec2 tip0 = p[0], tip1 = p[0] + p[1];
-    arrow(sc, v.to_px(origin), v.to_px(tip0), rgba(veh[0]->colour.r, veh[0]->colour.g, veh[0]->colour.b), lw, head, after);
-    arrow(sc, v.to_px(tip0), v.to_px(tip1), rgba(veh[1]->colour.r, veh[1]->colour.g, veh[1]->colour.b), lw, head, after);
+    arrow(sc, v.to_px(origin), v.to_px(tip0), colour(*veh[0]), lw, head, after);
+    arrow(sc, v.to_px(tip0), v.to_px(tip1), colour(*veh[1]), lw, head, after);
     arrow(sc, v.to_px(origin), v.to_px(tip1), kInk, 1.5 * lw, 1.2 * head, after);
-    // Names beside each vector's middle, on its left.
-    const auto label = [&](Vec2 a, Vec2 b, const std::string& name, Color col) {
-      const Px pa = v.to_px(a), pb = v.to_px(b);
-      const double dx = pb.x - pa.x, dy = pb.y - pa.y, len = std::hypot(dx, dy);
-      if (len < 1e-9) return;
-      const Px mid{0.5 * (pa.x + pb.x) + dy / len * 14 * s, 0.5 * (pa.y + pb.y) - dx / len * 14 * s};
-      sc.add(text(name, mid, fs, col, Align::center, VAlign::middle, true));
-    };
     const std::string mark = after ? "'" : "";
-    label(origin, tip0, "p" + veh[0]->name + mark, rgba(veh[0]->colour.r, veh[0]->colour.g, veh[0]->colour.b));
-    label(tip0, tip1, "p" + veh[1]->name + mark, rgba(veh[1]->colour.r, veh[1]->colour.g, veh[1]->colour.b));
+    place_label(sc, labels, v.to_px(origin), v.to_px(tip0), "p" + veh[0]->name + mark, colour(*veh[0]), fs, s, after);
+    place_label(sc, labels, v.to_px(tip0), v.to_px(tip1), "p" + veh[1]->name + mark, colour(*veh[1]), fs, s, after);
   }
   sc.add(rect_outline(v.vx_px, v.vy_px, v.vw_px, v.vh_px, kInk, 1.2 * s));
 
