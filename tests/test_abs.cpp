@@ -15,7 +15,10 @@ using namespace crashsim::test;
 
 namespace {
 
-double ideal_distance(const Rig& rig, const TyreRoad& sf) { return rig.v0_mps * rig.v0_mps / (2 * sf.mu_peak * kGravity); }
+// v^2 / (2 mu_peak g) plus the pedal ramp: braking force rising linearly over the ramp costs v0 * ramp / 2.
+double ideal_distance(const Rig& rig, const TyreRoad& sf) {
+  return rig.v0_mps * rig.v0_mps / (2 * sf.mu_peak * kGravity) + 0.5 * rig.v0_mps * rig.pedal_ramp_s;
+}
 
 void report(const std::string& what, const RigResult& r, double ideal) {
   MESSAGE(what << ": distance " << r.distance_m << " m (ideal " << ideal << "), max slip >10 km/h "

@@ -658,9 +658,9 @@ TEST_CASE("real engine: validation, a reader error marked in place, a scripted r
   const Results& r = s.current()->results;
   CHECK(r.end_reason == EndReason::rest);
   // It cannot stop sooner than friction allows: 60 km/h for 0.5 s before the pedal, then v^2 / (2 mu g) with
-  // the highest peak friction of the road's surfaces (dry asphalt, 0.9).
+  // the highest peak friction of the road's surfaces (dry asphalt, 1.17).
   const double v0 = 60 / 3.6;
-  CHECK(r.vehicles[0].samples.back().x_m > v0 * 0.5 + v0 * v0 / (2 * 0.9 * kGravity));
+  CHECK(r.vehicles[0].samples.back().x_m > v0 * 0.5 + v0 * v0 / (2 * 1.17 * kGravity));
   CHECK(load_json_file(dir + "/saved.json") == load_json_file(test::source_path("cases/default.json")));
 }
 

@@ -19,7 +19,10 @@ namespace {
 constexpr double kControlMinSpeed_mps = 10.0 / 3.6;  // "no wheel locks above 10 km/h"
 
 struct StopSetup {
+  std::string preset = "compact_car";
   std::string surface = "dry_asphalt";
+  bool stop_at_rest = true;
+  double after_rest_s = 0;  // with stop_at_rest false: run this long past the stop's expected time
   double speed_kmh = 100;
   bool abs = true;
   double steering_wheel_deg = 0;  // step input 0.5 s after brake-on
@@ -31,6 +34,36 @@ struct StopSetup {
 
 struct SurfacePeak { double peak, slide; };
 
+// Sample index where the speed first falls below v (after brake-on), or -1.
+int first_below(const VehicleResults& r, double v) {
+  for (size_t i = 0; i < r.samples.size(); ++i)
+    if (r.samples[i].t_s > r.totals.brake_on_t_s && r.samples[i].speed_mps < v) return static_cast<int>(i);
+  return -1;
+}
+
+// Mean deceleration while the speed falls from hi to lo (m/s), from the crossing times.
+double mean_decel(const VehicleResults& r, double hi, double lo) {
+  const int a = first_below(r, hi), b = first_below(r, lo);
+  REQUIRE(a >= 0);
+  REQUIRE(b > a);
+  return (r.samples[a].speed_mps - r.samples[b].speed_mps) / (r.samples[b].t_s - r.samples[a].t_s);
+}
+
+// Releases per second of wheel w while the speed is in [lo, hi) m/s.
+double releases_per_s(const VehicleResults& r, int w, double hi, double lo) {
+  int n = 0;
+  double t = 0;
+  for (size_t i = 1; i < r.samples.size(); ++i) {
+    const Sample& s = r.samples[i];
+    if (s.t_s <= r.totals.brake_on_t_s || s.speed_mps < lo || s.speed_mps >= hi) continue;
+    t += s.t_s - r.samples[i - 1].t_s;
+    const int release = static_cast<int>(kAbsRelease);
+    if (s.w[w].abs_mode == release && r.samples[i - 1].w[w].abs_mode != release) ++n;
+  }
+  REQUIRE(t > 0);
+  return n / t;
+}
+
 SurfacePeak surface_mu(const std::string& name) {
   const auto s = read_json(source_path("assets/surfaces.json"))["surfaces"][name];
   return {s["mu_long_peak"].get<double>(), s["mu_long_slide"].get<double>()};
@@ -38,12 +71,15 @@ SurfacePeak surface_mu(const std::string& name) {
 
 Results run_stop(const StopSetup& c, Model* model_out = nullptr) {
   auto j = read_json(source_path("tests/data/full_vehicle_stop.json"));
+  j["vehicle"]["preset"] = c.preset;
   j["road"]["surface"] = c.surface;
+  j["simulation"]["stop_at_rest"] = c.stop_at_rest;
   const double v = c.speed_kmh / 3.6;
   j["road"]["length_m"] = std::max(150.0, 1.5 * v * v / (2 * 0.07 * kGravity) + 30);
   j["initial"]["speed_kmh"] = c.speed_kmh;
   j["brakes"]["abs"] = c.abs;
   j["simulation"]["dt_s"] = c.dt_s;
+  if (!c.stop_at_rest) j["simulation"]["duration_s"] = 0.5 + v / 5.0 + c.after_rest_s;
   j["simulation"]["output_hz"] = std::min(1000.0, 1.0 / c.dt_s);
   if (!c.failed_circuit.empty()) j["brakes"]["failed_circuit"] = c.failed_circuit;
   j["brakes"]["abs_control"]["rear_select_low"] = c.rear_select_low;
@@ -137,9 +173,18 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
       CHECK(st.releases_per_s <= 15);
     }
     const double ideal = ideal_stop(model, 100 / 3.6, mu.peak);
+    // The pressure builds up from brake-on to the first release (the lock level): deceleration rising about
+    // linearly over that time costs v0 t / 2 more (2-3 m, a larger share of the stop at higher friction).
+    double t_apply = 0;
+    for (const Sample& smp : r.vehicles[0].samples)
+      if (t_apply == 0 && smp.w[kFL].abs_mode == static_cast<int>(kAbsRelease))
+        t_apply = smp.t_s - r.vehicles[0].totals.brake_on_t_s;
+    REQUIRE(t_apply > 0);
+    const double ideal_applied = ideal + 0.5 * (100 / 3.6) * t_apply;
     const double d = stop_distance(r);
+    MESSAGE(surface << ": application " << t_apply << " s, ideal with it " << ideal_applied << " m");
     CHECK(d >= ideal);  // nothing brakes above the peak
-    CHECK(d <= 1.10 * ideal);
+    CHECK(d <= 1.10 * ideal_applied);
     // Both rear wheels see the same mu, so select-low and the yaw-moment delay should hardly matter here.
     StopSetup per_wheel = c;
     per_wheel.rear_select_low = per_wheel.yaw_moment_delay = false;
@@ -342,4 +387,110 @@ TEST_CASE("TB11 into the concrete parapet: ASI and THIV in the range published f
   CHECK(i.asi <= 2.0);
   CHECK(i.thiv_kmh <= 33.0);
   CHECK(i.in_exit_box);
+}
+
+TEST_CASE("Published stopping distances: ABS from 100 km/h on dry asphalt in 33-40 m for every preset, locked "
+          "slides at the locked-wheel friction") {
+  // ADAC brake tests (assets/surfaces.json): 36.4 m on average over about 500 current cars, good cars 31-35 m,
+  // vans 40-48 m. The locked slide is the reconstruction number: v^2 / (2 mu_slide g) with the car's own drag.
+  const SurfacePeak mu = surface_mu("dry_asphalt");
+  for (const std::string preset : {"compact_car", "mid_sedan", "suv"}) {
+    CAPTURE(preset);
+    StopSetup c;
+    c.preset = preset;
+    Model model;
+    const double abs_stop = stop_distance(run_stop(c, &model));
+    c.abs = false;
+    const VehicleResults locked = run_stop(c).vehicles[0];
+    // From the first lock on, the car slides: its speed there and the distance left.
+    const int i = first_below(locked, 1e9);
+    int lock = -1;
+    for (size_t k = i; k < locked.samples.size() && lock < 0; ++k)
+      if (locked.samples[k].w[kFL].slip > 0.95 && locked.samples[k].w[kRL].slip > 0.95) lock = static_cast<int>(k);
+    REQUIRE(lock > 0);
+    const Sample& s = locked.samples[lock];
+    const double path_at_lock = s.x_m - locked.samples.front().x_m;
+    const double slide = locked.samples.back().x_m - locked.samples.front().x_m - path_at_lock;
+    const double ideal_slide = ideal_stop(model, s.speed_mps, mu.slide);
+    MESSAGE(preset << ": ABS stop " << abs_stop << " m; locked slide " << slide << " m from " << s.speed_mps * 3.6
+                   << " km/h, v^2/(2 mu_slide g) with drag " << ideal_slide << " m");
+    CHECK(abs_stop >= 33.0);
+    CHECK(abs_stop <= 40.0);
+    CHECK(std::abs(slide - ideal_slide) < 0.02 * ideal_slide);
+  }
+}
+
+TEST_CASE("Low-speed ABS: deceleration kept down to 10 km/h and at most 12 releases per second, dry, wet and snow") {
+  // Issue 15 item 3: with the relaxation model's damping V / (2 sigma omega) alone the wheel/tread mode rang at
+  // low speed (17-25 releases/s below 30 km/h, 0.84 of the high-speed deceleration); real ABS regulates to a few
+  // km/h at 5-12 releases per second. At least 4 per second is reached on dry asphalt and below 50 km/h on wet and
+  // snow; above 50 km/h on wet and snow the controller cycles at 3-3.6 per second (docs/brakes.md section 5).
+  for (const std::string surface : {"dry_asphalt", "wet_asphalt", "packed_snow"}) {
+    CAPTURE(surface);
+    StopSetup c;
+    c.preset = "mid_sedan";
+    c.surface = surface;
+    const VehicleResults r = run_stop(c).vehicles[0];
+    const double high = mean_decel(r, 80 / 3.6, 50 / 3.6), low = mean_decel(r, 30 / 3.6, 10 / 3.6);
+    MESSAGE(surface << ": deceleration 80->50 km/h " << high << " m/s^2, 30->10 km/h " << low << " m/s^2 ("
+                    << low / high << ")");
+    CHECK(low >= 0.93 * high);
+    for (const auto [hi, lo] : {std::pair{100.0, 50.0}, {50.0, 30.0}, {30.0, 10.0}})
+      for (int w = 0; w < kWheels; ++w) {
+        CAPTURE(hi);
+        CAPTURE(w);
+        const double rate = releases_per_s(r, w, hi / 3.6, lo / 3.6);
+        MESSAGE(surface << " " << hi << "-" << lo << " km/h wheel " << w << ": " << rate << " releases/s");
+        if (surface == "dry_asphalt" || hi <= 50) CHECK(rate >= 4);
+        CHECK(rate <= 12);
+      }
+  }
+}
+
+TEST_CASE("Coming to rest with the brakes held: no roll-back beyond 1 cm, stop at the first standstill") {
+  for (const std::string preset : {"compact_car", "mid_sedan", "suv"}) {
+    CAPTURE(preset);
+    StopSetup c;
+    c.preset = preset;
+    c.stop_at_rest = false;
+    c.after_rest_s = 2.0;
+    const Results run = run_stop(c);
+    const VehicleResults& r = run.vehicles[0];
+    REQUIRE(r.totals.stop_t_s > 0);
+    const int rest = first_below(r, 0.02);
+    REQUIRE(rest > 0);
+    // The stop distance is the path to the first standstill, not what the car rocks afterwards.
+    double path = 0;
+    for (int i = 1; i <= rest; ++i)
+      path += 0.5 * (r.samples[i].speed_mps + r.samples[i - 1].speed_mps) * (r.samples[i].t_s - r.samples[i - 1].t_s);
+    const double from_brake = stop_distance(run);
+    CHECK(r.totals.stop_t_s == doctest::Approx(r.samples[rest].t_s).epsilon(0.002));
+    CHECK(std::abs(r.totals.stop_path_m - path) < 0.01);
+    double back = 0;
+    for (size_t i = rest; i < r.samples.size(); ++i)
+      for (int w = 0; w < kWheels; ++w) back = std::max(back, r.samples[rest].w[w].x_m - r.samples[i].w[w].x_m);
+    const Sample& end = r.samples.back();
+    MESSAGE(preset << ": stop " << from_brake << " m, roll-back of the contacts " << back * 1000 << " mm; at the end fx "
+                   << end.w[kFL].fx_N << ", " << end.w[kFR].fx_N << ", " << end.w[kRL].fx_N << ", " << end.w[kRR].fx_N
+                   << " N");
+    CHECK(back < 0.01);
+  }
+}
+
+// Known defect (issue 15 item 4, not fixed): compact_car ends with 1238 and 1426 N on the front tyres (left, right),
+// mid_sedan and suv equal to 0.5 N. The test is kept to show it; it may fail until the asymmetry is found.
+TEST_CASE("Coming to rest: a symmetric stop stays symmetric" * doctest::may_fail()) {
+  for (const std::string preset : {"compact_car", "mid_sedan", "suv"}) {
+    CAPTURE(preset);
+    StopSetup c;
+    c.preset = preset;
+    c.stop_at_rest = false;
+    c.after_rest_s = 2.0;
+    const Sample end = run_stop(c).vehicles[0].samples.back();
+    for (int k = 0; k < 2; ++k) {  // left and right alike
+      const WheelSample &l = end.w[2 * k], &rt = end.w[2 * k + 1];
+      CHECK(std::abs(l.fx_N - rt.fx_N) < 0.02 * l.fz_N);
+      CHECK(std::abs(l.x_m - rt.x_m) < 0.002);
+    }
+  }
 }

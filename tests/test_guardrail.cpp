@@ -503,7 +503,8 @@ TEST_CASE("issue 15: TB11 and TB32 on the concrete parapet exit at published ang
 TEST_CASE("issue 15: Fig 12 coasting, wet asphalt leaves the rail wider than dry: the tyres are friction-limited") {
   // The paper's Fig 12 (60 km/h, 10 deg) shows the pavement changing the path after the impact. While the rail
   // yaws the car, the front tyres run at 10-17 deg slip and saturate: their force toward the rail is capped at
-  // mu Fz, so on wet asphalt (mu 0.6 against 0.9) less of it pulls the car back and it exits wider. Bound: the
+  // mu Fz, so on wet asphalt (peak 0.80 against 1.17, assets/surfaces.json) less of it pulls the car back and it
+  // exits wider. Bound: the
   // tyres' lateral forces differ by at most (mu_dry - mu_wet) m g, so the exit lateral speeds differ by less
   // than (mu_dry - mu_wet) g T over the contact time T. Coasting (no brakes) isolates the tyres' side force.
   struct Coast {
@@ -531,15 +532,18 @@ TEST_CASE("issue 15: Fig 12 coasting, wet asphalt leaves the rail wider than dry
     return c;
   };
   const Coast dry = coast("fig12a_guardrail_dry.json"), wet = coast("fig12b_guardrail_wet.json");
+  const auto surfaces = read_json(source_path("assets/surfaces.json"))["surfaces"];
+  const double mu_dry = surfaces["dry_asphalt"]["mu_lat_peak"].get<double>();
+  const double mu_wet = surfaces["wet_asphalt"]["mu_lat_peak"].get<double>();
   MESSAGE("coasting Fig 12: exit dry " << dry.impact.exit_angle_deg << " deg, wet " << wet.impact.exit_angle_deg
                                        << " deg; exit lateral speed " << dry.exit_vy << " / " << wet.exit_vy
                                        << " m/s; rebound " << dry.rebound_m << " / " << wet.rebound_m
                                        << " m; tyre use " << dry.peak_use << " / " << wet.peak_use);
-  CHECK(dry.peak_use > 0.8);               // dry: the tyres reach the dry peak (0.9)
-  CHECK(wet.peak_use < 0.62);              // wet: capped at the wet peak (0.6) ...
-  CHECK(wet.peak_use > 0.55);              // ... and reaching it: the force is friction-limited
+  CHECK(dry.peak_use > 0.89 * mu_dry);     // dry: the tyres reach the dry peak
+  CHECK(wet.peak_use < 1.033 * mu_wet);    // wet: capped at the wet peak ...
+  CHECK(wet.peak_use > 0.917 * mu_wet);    // ... and reaching it: the force is friction-limited
   const double contact = dry.impact.t_end_s - dry.impact.t_start_s;
   CHECK(wet.exit_vy - dry.exit_vy > 0.02);  // wet exits wider
-  CHECK(wet.exit_vy - dry.exit_vy < (0.9 - 0.6) * kGravity * contact);
+  CHECK(wet.exit_vy - dry.exit_vy < (mu_dry - mu_wet) * kGravity * contact);
   CHECK(wet.rebound_m > dry.rebound_m + 0.01);
 }

@@ -74,7 +74,7 @@ TEST_CASE("Fig 9a/9b: all wheels stop shortest; front-only goes straight, rear-o
   const double v = 60 / 3.6;
   // Locked wheels on dry asphalt: between the sliding and the peak friction stopping distances,
   // plus the distance covered while the pressure builds (at most 0.3 s at 60 km/h).
-  CHECK(stop_distance(all) > v * v / (2 * 0.90 * kGravity));
+  CHECK(stop_distance(all) > v * v / (2 * 1.17 * kGravity));  // dry asphalt's peak, assets/surfaces.json
   CHECK(stop_distance(all) < v * v / (2 * 0.75 * kGravity) + 0.3 * v);
   CHECK(stop_distance(all) < stop_distance(front));
   CHECK(stop_distance(all) < stop_distance(rear));

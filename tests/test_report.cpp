@@ -304,13 +304,13 @@ TEST_CASE("inputs: the values that differ from the preset's, with units and the 
   // A case surface that overrides one of the library's: the changed value against the library's.
   const std::string dir = scratch_dir("report/inputs");
   auto j = read_json(source_path("cases/default.json"));
-  j["surfaces"]["dry_asphalt"] = {{"mu_long_slide", 0.7}, {"mu_long_peak", 0.9}};
+  j["surfaces"]["dry_asphalt"] = {{"mu_long_slide", 0.7}, {"mu_long_peak", 1.17}};
   write_text(dir + "/case.json", j.dump(2));
   const CaseInputs o = case_inputs(dir + "/case.json", case_options());
   std::map<std::string, CaseInput> ob;
   for (const auto& v : o.values) ob[v.pointer] = v;
   CHECK(ob["/surfaces/dry_asphalt/mu_long_slide"].preset == "0.75");
-  CHECK(ob.count("/surfaces/dry_asphalt/mu_long_peak") == 0);  // 0.9 as in surfaces.json
+  CHECK(ob.count("/surfaces/dry_asphalt/mu_long_peak") == 0);  // 1.17 as in surfaces.json
 }
 
 TEST_CASE("units from key suffixes (ASCII; the report prints m^2 as m²)") {

@@ -57,8 +57,8 @@ for axle, words in (("front", "front wheels only: the locked front axle keeps th
     write(f"paper/fig09b_{axle}_only.json", case(
         f"Fig 9b: 60 km/h, dry asphalt, {axle} wheels braked",
         f"Reproduces Fig 9b: braking the {words}. The road has a 2 % crossfall falling to the right, the small "
-        "disturbance every real road has.",
-        brakes__braked_wheels=axle, road__crossfall_pct=-2.0))
+        "disturbance every real road has. Beyond the shoulders a grass verge, where the spinning car may end up.",
+        brakes__braked_wheels=axle, road__crossfall_pct=-2.0, road__off_road={"surface": "grass"}))
 write("paper/fig09c_slippery_section.json", case(
     "Fig 9c: 60 km/h, slippery section under the left wheels, all wheels braked",
     "Reproduces Fig 9c: all wheels braked (no ABS) while the left wheels run onto an icy section from x = 15 m to "
@@ -96,7 +96,9 @@ for tag, surface, words in (("a", "dry_asphalt", "dry"), ("b", "wet_asphalt", "w
         f"Reproduces Fig 15{tag}: an ABS stop from 60 km/h on {words} asphalt. Plot vehicle speed, wheel angular "
         "velocity, tyre slip and tyre friction against time: the ABS cycles the pressure, the slip stays near the "
         "friction peak and the wheels never lock above walking speed.",
-        simulation__output_hz=500, road__surface=surface, brakes__abs=True))
+        simulation__output_hz=500, road__surface=surface, brakes__abs=True,
+        # wet: at 2 ms and 1 ms halving moves the stop by 0.56-0.59 % (the phase of the ABS cycles), at 0.5 ms 0.03 %
+        simulation__dt_s=0.002 if surface == "dry_asphalt" else 0.0005))
 
 # ---- standards ----
 for code, preset in (("TB11", "compact_car"), ("TB21", "mid_sedan"), ("TB32", "mid_sedan")):

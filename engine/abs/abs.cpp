@@ -53,7 +53,9 @@ void abs_tick(const AbsParams& a, AbsChannel& ch, double v_ref, double omega, do
     // Stepped reapply: short apply pulses separated by holds, so pressure approaches the lock limit slowly.
     const double period = a.pulse_apply_s + a.pulse_hold_s;
     const double in_period = ch.phase_time - period * static_cast<double>(static_cast<long>(ch.phase_time / period));
-    ch.mode = in_period < a.pulse_apply_s ? kAbsApply : kAbsHold;
+    // Each period a hold first: a re-entered apply starts by holding the pressure the wheel just recovered at
+    // (starting with the apply pulse re-locked it at once at low speed, issue 15).
+    ch.mode = in_period < a.pulse_hold_s ? kAbsHold : kAbsApply;
   }
 }
 

@@ -10,6 +10,8 @@ constexpr double kLockMinSpeed_mps = 1.0;
 // At rest: CG speed below this for kRestHold_s (pitch rebound after a stop must not count as rest).
 constexpr double kRestSpeed_mps = 0.02;
 constexpr double kRestHold_s = 0.3;
+// After a standstill, faster than this is moving off again (rocking back on the tyres after a stop is slower).
+constexpr double kMovingOffSpeed_mps = 0.5;
 // A rim contact episode counts as new when the wheel's last one ended longer ago than this (one hit that
 // bounces on the rim is one event).
 constexpr double kRimEventGap_s = 0.05;
@@ -146,9 +148,12 @@ void VehicleRecorder::observe(const VehicleSimState& s, double t_before, double 
 
 void VehicleRecorder::observe_rest(const VehicleSimState& s, double t) {
   if (s.vehicle_out.speed_mps < kRestSpeed_mps) {
-    if (rest_since_ < 0) rest_since_ = t, out_.totals.stop_path_m = out_.totals.path_length_m;
+    if (rest_since_ < 0) rest_since_ = t;
+    if (first_standstill_ < 0) first_standstill_ = t, standstill_path_ = out_.totals.path_length_m;
   } else {
     rest_since_ = -1;
+    // Rocking on the tyres and springs after a standstill is not travel; moving off again is.
+    if (s.vehicle_out.speed_mps > kMovingOffSpeed_mps) first_standstill_ = -1;
   }
 }
 
@@ -156,8 +161,9 @@ bool VehicleRecorder::rested_long_enough(double t) const { return rest_since_ >=
 
 void VehicleRecorder::finish_samples(const VehicleSimState& s, double t_now, EndReason end) {
   if (rest_since_ >= 0 && (end == EndReason::rest || end == EndReason::duration)) {
-    out_.totals.stop_t_s = rest_since_;
-    out_.events.push_back(event_at(rest_since_, "rest", "rest"));
+    // The stop is the first standstill of the motion that ended at rest.
+    out_.totals.stop_t_s = first_standstill_, out_.totals.stop_path_m = standstill_path_;
+    out_.events.push_back(event_at(first_standstill_, "rest", "rest"));
   }
   if (end != EndReason::diverged && out_.samples.back().t_s < t_now)
     out_.samples.push_back(make_sample(s, t_now));  // the final state is always kept

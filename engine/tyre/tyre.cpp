@@ -13,6 +13,10 @@ constexpr double kLowSpeedDampingRatio = 0.7;
 // Shape bounds: a -> 0 is the parabola 2 rho - rho^2, a -> infinity a step; 15 keeps the initial slope
 // (about a mu_peak / slip_peak) within what the tyre-spin mode tolerates at the largest step.
 constexpr double kShapeMin = 1e-3, kShapeMax = 15.0;
+// Damping ratio of the wheel/tread torsional mode from the carcass alone (zero slip, standstill). The
+// relaxation model's own damping of that mode, V / (2 sigma omega_n), vanishes as the car slows, so below
+// 30 km/h the wheel rang at 50-60 Hz under the ABS (issue 15); a carcass damper keeps it.
+constexpr double kCarcassDampingRatio = 0.2;
 
 void set_shape(FrictionCurve& c, double a) {
   c.a = a;
@@ -84,6 +88,7 @@ TyreCurves tyre_curves(const SurfaceFriction& f) {
   c.lat = c.lat_is_lon ? c.lon : friction_curve(f.mu_lat_peak, f.mu_lat_slide, rho_slide);
   c.inv_mu_long_peak = f.mu_long_peak > 0 ? 1.0 / f.mu_long_peak : 0.0;
   c.inv_mu_lat_peak = f.mu_lat_peak > 0 ? 1.0 / f.mu_lat_peak : 0.0;
+  c.lon_rho_slide_hold = c.lon.rising_inverse(f.mu_long_slide);
   return c;
 }
 
@@ -100,6 +105,18 @@ const TyreCurves& TyreCurveMemo::get(const SurfaceFriction& f) {
 double cornering_stiffness_per_load(double c0, double load_sensitivity, double fz, double fz_nominal) {
   const double scale = 1.0 - load_sensitivity * (fz / fz_nominal - 1.0);
   return c0 * std::max(0.2, scale);
+}
+
+double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, double spin_mass_per_load) {
+  const double k = c.lon.initial_slope() * c.lon.rho_slide / relaxation_long_m;  // per unit load, 1/m
+  return 2.0 * kCarcassDampingRatio * std::sqrt(k * spin_mass_per_load);
+}
+
+double deflection_rate_long(const TyreCurves& c, double slip_vel_long, double ref_speed, double slip_long,
+                            double carcass_damping) {
+  const double c_kappa = c.lon.initial_slope() * c.lon.rho_slide;
+  if (!(c_kappa > 0)) return slip_vel_long - ref_speed * slip_long;
+  return (slip_vel_long - ref_speed * slip_long) / (1.0 + carcass_damping * ref_speed / c_kappa);
 }
 
 double lateral_peak_slip(const TyreCurves& c, double c_alpha_per_load) {
@@ -138,6 +155,7 @@ TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double
     c.fx = -mu_lon * dx;
     c.fy = -(curves.lat_is_lon ? mu_lon : curves.lat.value(rho_curve)) * dy;
   }
+  c.fx -= s.carcass_damping * s.defl_rate_long;
   const double fade = std::max(0.0, 1.0 - s.ref_speed * (1.0 / kLowSpeed_mps));
   if (fade > 0) {
     // Critical-ish damping of the body mass (fz / g per unit load) on the tyre's standstill spring.

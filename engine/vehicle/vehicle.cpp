@@ -24,9 +24,10 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 // clamped end points see the road curve away by about xi'' dt^2 / 2.
 constexpr double kContactTolerance_m = 1e-4;
 constexpr double kMaxSpeed_mps = 500.0 / 3.6;
-// Below this contact speed the tyre's transient deflection is limited towards the deflection at peak
-// friction: a wheel that slid to a stop keeps only the tread deflection friction can hold, not the
-// sliding slip (which would otherwise push the stopped car back by a relaxation length).
+// Below this contact speed the tyre's transient deflection is limited towards the deflection that carries the
+// locked-wheel friction: a wheel that slid to a stop keeps only what its sliding patch transmitted, not the
+// sliding slip (which would push the stopped car back by a relaxation length) nor the peak (which would push it
+// back by the deflection at peak friction, 2 cm on dry asphalt).
 constexpr double kDeflectionLimitSpeed_mps = 1.5;
 // Progression of the end stops' rate, F = k c (1 + (c/c_p)^2): a microcellular jounce bumper's rate rises about
 // fivefold (secant) over its last 40 mm (docs/vehicle.md); the bottomed tyre's pinched rubber likewise.
@@ -66,6 +67,7 @@ VehicleDerived derive(const VehicleParams& p, double g) {
     d.s_node[w] = Vec3(d.axle_x[k], side_of(w) * d.half_track[k], -h);
   }
   d.fz_nominal = p.total_mass_kg() * g / kWheels;
+  d.spin_mass_per_load = p.wheel_spin_inertia_kgm2 / (R * R * d.fz_nominal);
   const auto add_point_mass = [&d](double m, const Vec3& s) {
     d.m_h += m;
     d.m_s += m * s;
@@ -395,11 +397,13 @@ void wheel_slip(const Ctx& c, const StateIn& q, Work& k, Eval& ev, const Rates& 
     ts.slip_vel_long = slip_vx;
     ts.slip_vel_lat = we.vy;
     ts.ref_speed = we.ref_speed;
-    dq.wheel[w].defl_long = slip_vx - we.ref_speed * ts.slip_long;
+    k.curves[w] = &(*ev.curves)[w].get(we.ground.friction);
+    ts.carcass_damping = carcass_damping_per_load(*k.curves[w], p.relaxation_length_long_m, c.d.spin_mass_per_load);
+    ts.defl_rate_long = deflection_rate_long(*k.curves[w], slip_vx, we.ref_speed, ts.slip_long, ts.carcass_damping);
+    dq.wheel[w].defl_long = ts.defl_rate_long;
     dq.wheel[w].defl_lat = we.vy - we.ref_speed * ts.tan_slip_angle;
     const double ca = cornering_stiffness_per_load(p.cornering_stiffness_per_load, p.load_sensitivity, std::max(we.load, 0.0),
                                                    c.d.fz_nominal);
-    k.curves[w] = &(*ev.curves)[w].get(we.ground.friction);
     we.lat_peak = lateral_peak_slip(*k.curves[w], ca);
     // Rolling resistance with a smooth sign (0.1 m/s wide): no force at rest, so no creep.
     k.rr[w] = -p.rolling_resistance * we.vx / std::sqrt(we.vx * we.vx + 0.01);
@@ -662,8 +666,8 @@ bool clamp_after_step(const Ctx& c, const Eval& ev, VehicleState& s, VehicleScra
     }
     s.in_contact[w] = we.contact_on;
     const double blend = std::min(1.0, we.ref_speed / kDeflectionLimitSpeed_mps);
-    const double lim_long =
-        p.relaxation_length_long_m * (we.ground.friction.slip_peak + (2.0 - we.ground.friction.slip_peak) * blend);
+    const double hold = we.ground.friction.slip_peak * (*ev.curves)[w].curves.lon_rho_slide_hold;
+    const double lim_long = p.relaxation_length_long_m * (hold + (2.0 - hold) * blend);
     const double lim_lat = p.relaxation_length_m * (we.lat_peak + (1.0 - we.lat_peak) * blend);
     set(qw.defl_long, std::clamp(qw.defl_long, -lim_long, lim_long));
     set(qw.defl_lat, std::clamp(qw.defl_lat, -lim_lat, lim_lat));

@@ -212,6 +212,7 @@ struct VehicleDerived {
   PerWheel<Vec3> s_node;  // body-frame vectors from the CG to the contact points (suspension tops: + R z)
   std::array<Vec3, 2> s_axle;
   double fz_nominal = 1.0;
+  double spin_mass_per_load = 0;  // I / (R^2 F_z0): the wheel's spin inertia seen at the contact, per unit load
   // The axles and wheel nodes move horizontally with fixed body points: their total mass, first moment and
   // second moment (sum m s s^T) about the CG in the body frame, rotated per evaluation.
   double m_h = 0;
