@@ -34,6 +34,20 @@ double slide_ratio(double a, double rs, double& dr_da) {
   dr_da = (dnum * den - num * dden) / (den * den);
   return num / den;
 }
+// The carcass damper's force per unit load (c u', + braking) as the patch transmits it, at normalised fore-aft
+// slip rx: through the rising branch of the curve, so c u' in the linear range (shifted by c u' / initial slope),
+// less towards the peak, nothing at or past it, and never turning the force around. The patch carries the
+// carcass's whole force, so the damper cannot push it beyond the friction there: a linear c u' exceeded mu on ice
+// and held the sliding wheels locked as they should spin back up (issue 15).
+double carcass_damper(const TyreCurves& c, double rx, double damper_force) {
+  const double slope = c.lon.initial_slope();
+  if (damper_force == 0 || !(slope > 0)) return 0.0;
+  const double rho = std::clamp(rx, -1.0, 1.0);
+  const double shifted = rx >= 0 ? std::clamp(rho + damper_force / slope, 0.0, 1.0)
+                                 : std::clamp(rho + damper_force / slope, -1.0, 0.0);
+  const auto signed_mu = [&c](double r) { return r >= 0 ? c.lon.value(r) : -c.lon.value(r); };
+  return signed_mu(shifted) - signed_mu(rho);
+}
 }  // namespace
 
 double FrictionCurve::value(double rho) const {
@@ -155,7 +169,7 @@ TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double
     c.fx = -mu_lon * dx;
     c.fy = -(curves.lat_is_lon ? mu_lon : curves.lat.value(rho_curve)) * dy;
   }
-  c.fx -= s.carcass_damping * s.defl_rate_long;
+  c.fx -= carcass_damper(curves, rx, s.carcass_damping * s.defl_rate_long);
   const double fade = std::max(0.0, 1.0 - s.ref_speed * (1.0 / kLowSpeed_mps));
   if (fade > 0) {
     // Critical-ish damping of the body mass (fz / g per unit load) on the tyre's standstill spring.
