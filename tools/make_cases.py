@@ -209,7 +209,7 @@ write("studies/surveyed_street_pothole.json", case(
     "The road is a surveyed surface (assets/scans/street_scan.obj, imported through assimp) with wheel ruts and a "
     "40 mm pothole at (12, -1.2) under the left wheels; the verges are grass. The car brakes with ABS from 40 km/h; "
     "the pothole shows in the left wheels' travel and normal reaction.",
-    simulation__duration_s=4.0, simulation__output_hz=500, simulation__dt_s=0.001,
+    simulation__duration_s=4.0, simulation__output_hz=500, simulation__dt_s=0.0005,
     road={"generator": "import", "surface": "dry_asphalt",
           "import": {"file": "../../assets/scans/street_scan.obj", "scale": 1.0, "up_axis": "z",
                      "offset_m": [0, 0, 0], "materials": {"asphalt": "dry_asphalt", "verge": "grass"}}},
