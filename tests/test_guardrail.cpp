@@ -532,7 +532,7 @@ TEST_CASE("issue 15: Fig 12 coasting, wet asphalt leaves the rail wider than dry
     return c;
   };
   const Coast dry = coast("fig12a_guardrail_dry.json"), wet = coast("fig12b_guardrail_wet.json");
-  const auto surfaces = read_json(source_path("assets/surfaces.json"))["surfaces"];
+  const auto surfaces = test::read_json(test::source_path("assets/surfaces.json"))["surfaces"];
   const double mu_dry = surfaces["dry_asphalt"]["mu_lat_peak"].get<double>();
   const double mu_wet = surfaces["wet_asphalt"]["mu_lat_peak"].get<double>();
   MESSAGE("coasting Fig 12: exit dry " << dry.impact.exit_angle_deg << " deg, wet " << wet.impact.exit_angle_deg
