@@ -318,10 +318,10 @@ TEST_CASE("impact monitor on a redirected box: one impact, its speed and angle")
   const auto impacts = monitor.finish();
   REQUIRE(impacts.size() == 1);
   const Impact& im = impacts[0];
-  CHECK(im.speed_kmh == doctest::Approx(60.0).epsilon(0.01));
-  CHECK(im.angle_deg == doctest::Approx(10.0).epsilon(0.01));
-  CHECK(im.exit_angle_deg > 0.0);
-  CHECK(im.exit_speed_kmh < im.speed_kmh);
+  CHECK(im.speed_mps == doctest::Approx(60.0 / 3.6).epsilon(0.01));
+  CHECK(im.angle_rad == doctest::Approx(10.0 * kPi / 180).epsilon(0.01));
+  CHECK(im.exit_angle_rad > 0.0);
+  CHECK(im.exit_speed_mps < im.speed_mps);
   CHECK(im.t_end_s > im.t_start_s);
   CHECK(im.max_penetration_m > 0.0);
   CHECK(im.max_penetration_m < 0.2);
@@ -483,19 +483,20 @@ TEST_CASE("issue 15: TB11 and TB32 on the concrete parapet exit at published ang
   for (const char* file : {"tb11_concrete_parapet.json", "tb32_concrete_parapet.json"}) {
     CAPTURE(file);
     const Impact a = first_impact(file, 1.0), b = first_impact(file, 0.5);
-    MESSAGE(std::string(file) << ": exit " << a.exit_angle_deg << " deg at " << a.exit_speed_kmh << " km/h, ASI " << a.asi
-                 << " (dt/2: " << b.asi << "), THIV " << a.thiv_kmh << " km/h, PHD " << a.phd_g << " g, contact "
+    const double exit_deg = a.exit_angle_rad * 180 / kPi, thiv_kmh = a.thiv_mps * 3.6;
+    MESSAGE(std::string(file) << ": exit " << exit_deg << " deg at " << a.exit_speed_mps * 3.6 << " km/h, ASI " << a.asi
+                 << " (dt/2: " << b.asi << "), THIV " << thiv_kmh << " km/h, PHD " << a.phd_mps2 / kGravity << " g, contact "
                  << a.t_end_s - a.t_start_s << " s, crush " << a.max_penetration_m << " m");
-    CHECK(a.exit_angle_deg >= 4.0);
-    CHECK(a.exit_angle_deg <= 10.0);
+    CHECK(exit_deg >= 4.0);
+    CHECK(exit_deg <= 10.0);
     CHECK(a.t_end_s - a.t_start_s < 0.4);  // one redirection, not a run along the face
     CHECK(a.asi >= 1.2);
     CHECK(a.asi <= 1.7);
-    CHECK(a.thiv_kmh >= 25.0);
-    CHECK(a.thiv_kmh <= 33.0);
+    CHECK(thiv_kmh >= 25.0);
+    CHECK(thiv_kmh <= 33.0);
     CHECK(b.asi == doctest::Approx(a.asi).epsilon(0.01));
     CHECK(b.severity_class == a.severity_class);
-    CHECK(b.exit_angle_deg == doctest::Approx(a.exit_angle_deg).epsilon(0.05));
+    CHECK(b.exit_angle_rad == doctest::Approx(a.exit_angle_rad).epsilon(0.05));
     CHECK(a.in_exit_box);
   }
 }
@@ -522,7 +523,7 @@ TEST_CASE("issue 15: Fig 12 coasting, wet asphalt leaves the rail wider than dry
     const Impact& im = c.impact;
     const Sample end = interpolate(r.vehicles[0].samples, im.t_end_s);
     const double y_end = end.y_m;
-    c.exit_vy = im.exit_speed_kmh / 3.6 * std::sin(im.exit_angle_deg * kPi / 180);
+    c.exit_vy = im.exit_speed_mps * std::sin(im.exit_angle_rad);
     for (const Sample& s : r.vehicles[0].samples) {
       if (s.t_s >= im.t_start_s && s.t_s <= im.t_end_s)
         for (const WheelSample& w : s.w)
@@ -535,7 +536,7 @@ TEST_CASE("issue 15: Fig 12 coasting, wet asphalt leaves the rail wider than dry
   const auto surfaces = test::read_json(test::source_path("assets/surfaces.json"))["surfaces"];
   const double mu_dry = surfaces["dry_asphalt"]["mu_lat_peak"].get<double>();
   const double mu_wet = surfaces["wet_asphalt"]["mu_lat_peak"].get<double>();
-  MESSAGE("coasting Fig 12: exit dry " << dry.impact.exit_angle_deg << " deg, wet " << wet.impact.exit_angle_deg
+  MESSAGE("coasting Fig 12: exit dry " << dry.impact.exit_angle_rad * 180 / kPi << " deg, wet " << wet.impact.exit_angle_rad * 180 / kPi
                                        << " deg; exit lateral speed " << dry.exit_vy << " / " << wet.exit_vy
                                        << " m/s; rebound " << dry.rebound_m << " / " << wet.rebound_m
                                        << " m; tyre use " << dry.peak_use << " / " << wet.peak_use);

@@ -10,11 +10,14 @@ extern "C" {
 #include <stb/stb_image.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <thread>
 
 #include "crashsim/render.h"
 #include "crashsim/render_scene.h"
@@ -364,6 +367,32 @@ TEST_CASE("PNG carries the requested dpi") {
   stbi_image_free(back);
 }
 
+TEST_CASE("PNG deflate: every pixel decodes back exactly, flat, noisy and run-length content alike") {
+  // A picture's mix: flat areas (long runs), repeated row-to-row changes, every byte value (noise), runs of every length, odd sizes.
+  for (const auto& [w, h] : {std::pair{1920, 1080}, std::pair{333, 77}, std::pair{1, 1}, std::pair{17, 3}}) {
+    CAPTURE(w);
+    std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h * 4, 255);
+    std::uint32_t seed = 12345;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        std::uint8_t* p = &px[(static_cast<std::size_t>(y) * w + x) * 4];
+        seed = seed * 1664525u + 1013904223u;
+        if (y % 7 == 3) p[0] = static_cast<std::uint8_t>(seed >> 24), p[1] = static_cast<std::uint8_t>(seed >> 16);
+        if (x % 97 < y % 70) p[2] = static_cast<std::uint8_t>(x + y);  // runs of every length
+        if (x > w / 2 && y < h / 3) p[3] = static_cast<std::uint8_t>(x * 3);
+      }
+    const std::string png = encode_png(px, w, h, 150);
+    int bw = 0, bh = 0, n = 0;
+    unsigned char* back = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(png.data()),
+                                                static_cast<int>(png.size()), &bw, &bh, &n, 4);
+    REQUIRE(back);
+    CHECK(bw == w);
+    CHECK(bh == h);
+    CHECK(std::equal(px.begin(), px.end(), back));
+    stbi_image_free(back);
+  }
+}
+
 TEST_CASE("golden: top view and a chart at 480x270") {
   auto run = fixture::make_run();
   ImageOptions o;
@@ -392,8 +421,8 @@ std::vector<Polyline> marker_lines(const Scene& sc) {  // vertical dashed two-po
 TEST_CASE("chart event markers: a dashed line per event at its time's pixel, labels staggered clear of each other") {
   auto run = fixture::make_run();
   // Brake on at 0.50 s and an ABS start 20 ms later (as in cases/default.json): 12 px apart at this scale.
-  run->results.vehicles[0].events.push_back({0.52, "abs_start", "ABS start", 8.6, -1.75, 0});
-  run->in.vehicles[0].events = run->results.vehicles[0].events;
+  run->results.vehicles[0].events.push_back({0.52, EventKind::abs_start, -1, 8.6, -1.75, 0});
+  run->in.vehicles[0].events.push_back({0.52, "abs_start", "ABS start", 8.6, -1.75, 0});
   const auto figs = build_charts({&run->in}, 1920, 1080);
   REQUIRE(figs[3].name == "fig14_braking_force");
   const Scene& sc = figs[3].scene;
@@ -415,7 +444,7 @@ TEST_CASE("chart event markers: a dashed line per event at its time's pixel, lab
   for (std::size_t i = 0; i < got.size(); ++i) CHECK(got[i] == doctest::Approx(want[i]).epsilon(1e-12));
   // Each event's label starts 2 px right of its line (or ends 2 px left of it); no two label boxes overlap.
   std::vector<Box> boxes;
-  for (const Event& e : run->results.vehicles[0].events) {
+  for (const SceneEvent& e : run->in.vehicles[0].events) {
     const Text* t = find_text(sc, event_name(e));
     REQUIRE(t);
     CHECK(t->size_px == 12);
@@ -474,6 +503,49 @@ TEST_CASE("public API writes whole files; bad paths throw one-line errors") {
   CHECK_THROWS_AS(render_top_view_png(run->in, o, "/nonexistent-dir/x.png"), std::runtime_error);
   o.width_px = 4;
   CHECK_THROWS_AS(render_top_view_png(run->in, o, out_path("tiny.png")), std::runtime_error);
+}
+
+TEST_CASE("video: the same run gives the same bytes again, top view and 3-D chase (encoding on its own thread)") {
+  auto run = fixture::make_run();
+  auto bytes = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  for (const bool chase : {false, true}) {
+    CAPTURE(chase);
+    VideoOptions o;
+    o.width_px = 640, o.height_px = 360, o.fps = 10, o.gif_width_px = 320, o.gif_fps = 10, o.perspective = chase;
+    render_video(run->in, o, out_path("same_a.mp4"), out_path("same_a.gif"));
+    // The second time the caller is slowed down, so the worker's position relative to it differs.
+    o.progress = [](double) { std::this_thread::sleep_for(std::chrono::milliseconds(2)); };
+    render_video(run->in, o, out_path("same_b.mp4"), out_path("same_b.gif"));
+    const std::string a = bytes(out_path("same_a.mp4"));
+    CHECK(a.size() > 1000);
+    CHECK(a == bytes(out_path("same_b.mp4")));
+    CHECK(bytes(out_path("same_a.gif")) == bytes(out_path("same_b.gif")));
+  }
+}
+
+TEST_CASE("edge antialiasing: flat areas untouched, a hard diagonal edge gets intermediate shades next to it only") {
+  const int w = 64, h = 48;
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h * 4, 255);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (x > y / 3 + 20) std::fill_n(&px[(static_cast<std::size_t>(y) * w + x) * 4], 3, std::uint8_t{0});
+  const std::vector<std::uint8_t> before = px;
+  antialias_edges(px, w, h);
+  int changed = 0, grey = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = (static_cast<std::size_t>(y) * w + x) * 4;
+      if (std::equal(&px[i], &px[i] + 4, &before[i])) continue;
+      ++changed;
+      CHECK(std::abs(x - (y / 3 + 20)) <= 2);  // only beside the edge
+      CHECK(px[i + 3] == 255);                 // alpha kept
+      if (px[i] > 20 && px[i] < 235) ++grey;
+    }
+  CHECK(changed > h / 2);  // the staircase is smoothed along its length
+  CHECK(grey > h / 2);
 }
 
 TEST_CASE("video: frame count and duration follow t = k / fps up to the end of the run") {

@@ -149,6 +149,79 @@ write("studies/reaction_hazard_80kmh.json", case(
             "reaction": {"trigger": {"x_m": 60}, "reaction_time_s": 1.5,
                          "brake": [{"t_s": 0, "pedal_force_N": 0}, {"t_s": 0.2, "pedal_force_N": 600}]}},
     brakes__abs=True))
+# ISO 3888-2 obstacle avoidance (docs/driver.md, "ISO 3888-2 track"; the same track and line as tests/test_driver.cpp)
+# for the mid_sedan (1.8 m wide). The cones are drawn as 0.3 m squares of gravel outside the limits, their bases
+# tangent to them: a wheel can reach one only after the body has struck the cone.
+def iso3888_2(width_m, start_m):
+    b1, b3, b5 = 1.1 * width_m + 0.25, width_m + 1.0, min(3.0, 1.3 * width_m + 0.25)
+    lanes = [(0, 12, 0, b1), (25.5, 36.5, b1 + 1.0, b1 + 1.0 + b3), (49, 61, 0, b5)]
+    cones = []
+    for x0, x1, ya, yb in lanes:
+        for k in range(5):
+            x = start_m + x0 + (x1 - x0) * k / 4
+            for y, out in ((ya, -0.15), (yb, 0.15)):
+                c = y + out
+                cones.append({"surface": "gravel", "polygon_m": [[x - 0.15, c - 0.15], [x + 0.15, c - 0.15],
+                                                                 [x + 0.15, c + 0.15], [x - 0.15, c + 0.15]]})
+    y1, y3, y5 = 0.5 * b1, b1 + 1.0 + 0.5 * b3, 0.5 * b5
+    A, l = 0.9 * 9.81 / (60 / 3.6) ** 2, 10.0
+
+    def step(x, xa, ya, yb):
+        D, sign, t = abs(yb - ya), 1.0 if yb > ya else -1.0, x - xa
+        l0 = D / (A * l) - l
+        rise = (0.0 if t <= 0 else 0.5 * A * t * t if t < l else 0.5 * A * l * l + A * l * (t - l) if t < l + l0
+                else D - 0.5 * A * (2 * l + l0 - t) ** 2 if t < 2 * l + l0 else D)
+        return ya + sign * rise
+
+    line = [[round(start_m + x, 6), round(step(x, 9.1, y1, y3) + step(x, 32, y3, y5) - y3, 6)]
+            for x in [i * 0.5 - start_m for i in range(int(2 * (start_m + 70)) + 1)]]
+    line.append([start_m + 120, y5])
+    return cones, line, y1
+
+
+ISO_CONES, ISO_LINE, ISO_Y1 = iso3888_2(1.8, 30.0)
+write("standards/iso3888_2_60kmh.json", case(
+    "ISO 3888-2 obstacle avoidance at 60 km/h",
+    "The ISO 3888-2 severe lane change (moose test) for a 1.8 m wide sedan: lanes of 2.23, 2.8 and 2.59 m over 61 m, "
+    "cones drawn as gravel squares outside the limits. The driver enters at 60 km/h, releases the throttle (engine "
+    "braking in gear) and follows a line of lateral steps at 0.9 g with MacAdam's optimal preview steering (0.5 s). "
+    "The body passes within about 1-2 cm of lane 1's last left cone and lane 3's first right cone (docs/driver.md).",
+    simulation__duration_s=6.0, simulation__stop_at_rest=False, vehicle={"preset": "mid_sedan"},
+    road={"generator": "straight", "length_m": 140, "width_m": 14.0, "node_spacing_m": 0.25,
+          "surface": "dry_asphalt", "patches": ISO_CONES},
+    initial={"x_m": 0, "y_m": ISO_Y1, "heading_deg": 0, "speed_kmh": 60},
+    driver={"throttle": [{"t_s": 0, "throttle": 0}], "path": {"points_m": ISO_LINE, "preview_time_s": 0.5}},
+    brakes__abs=True, brakes__braked_wheels="all"))
+
+# A reaction triggered by another vehicle (docs/driver.md, "Reaction"): an oncoming SUV drifts over the centre line;
+# the sedan's driver reacts when its CG comes within 60 m and brakes 1.0 s later (an expected kind of hazard, Green
+# 2000), half a second before the impact.
+ONCOMING = {
+    "schema": "crashsim-case/1",
+    "name": "Reaction to an oncoming car drifting over the centre line",
+    "description": "A sedan at 70 km/h in the right-hand lane; an oncoming SUV at 70 km/h drifts over the centre line "
+                   "into its lane. The sedan's driver reacts when the SUV comes within 60 m (CG to CG; the event "
+                   "reaction_start) and brakes hard with ABS 1.0 s later (action_start), about 0.5 s before the "
+                   "impact; the SUV's driver does not react. Compare the sedan's impact speed with its 70 km/h.",
+    "simulation": {"duration_s": 5.0, "dt_s": 0.001, "output_hz": 100, "stop_at_rest": True},
+    "road": {"generator": "straight", "length_m": 160, "width_m": 7.0, "node_spacing_m": 0.5,
+             "surface": "dry_asphalt", "shoulders": {"width_m": 1.5, "surface": "gravel"}},
+    "vehicles": [
+        {"name": "sedan", "vehicle": {"preset": "mid_sedan"},
+         "initial": {"x_m": 5.0, "y_m": -1.75, "heading_deg": 0, "speed_kmh": 70},
+         "driver": {"reaction": {"trigger": {"vehicle": "suv", "within_m": 60}, "reaction_time_s": 1.0,
+                                 "brake": [{"t_s": 0, "pedal_force_N": 0}, {"t_s": 0.2, "pedal_force_N": 600}]}},
+         "brakes": {"abs": True, "braked_wheels": "all"}},
+        {"name": "suv", "vehicle": {"preset": "suv"},
+         "initial": {"x_m": 140.0, "y_m": 1.75, "heading_deg": 180, "speed_kmh": 70},
+         "driver": {"steer": [{"t_s": 0, "steering_wheel_deg": 0}, {"t_s": 0.5, "steering_wheel_deg": 15},
+                              {"t_s": 1.3, "steering_wheel_deg": 0}, {"t_s": 2.0, "steering_wheel_deg": -10},
+                              {"t_s": 2.6, "steering_wheel_deg": 0}]},
+         "brakes": {"abs": True, "braked_wheels": "all"}}],
+    "collision": {"model": "impulse", "restitution": 0.1, "contact_friction": 0.5},
+}
+write("studies/oncoming_drift_reaction.json", ONCOMING)
+
 # An uncertainty study (crashsim uncertainty, docs/uncertainty.md): the reaction case on a wet road, with the
 # expert's uncertain inputs drawn; lumped brake lines and a 1 m mesh keep a sample near 10 ms.
 WET = {k: v for k, v in json.load(open(os.path.join(ROOT, "assets", "surfaces.json")))["surfaces"]["wet_asphalt"].items()
@@ -309,14 +382,49 @@ def collision_case(name, description, vehicles, model, duration_s, dt_s, **chang
 
 
 # Right-angle junction: the sedan crosses eastbound at 50 km/h; the compact car, northbound on the side street at
-# 40 km/h, brakes too late and strikes the sedan's right side just ahead of its CG about 1.5 s in.
+# 40 km/h, brakes too late and strikes the sedan's right side just ahead of its CG about 1.5 s in. The crossing is an
+# explicit mesh (the road generator makes one carriageway): written here beside the case, imported through assimp.
+JUNCTION_MAIN_Y = (-3.5, 3.5)    # the main road's edges (m), along x
+JUNCTION_SIDE_X = (26.0, 33.0)   # the side street's edges (m), along y; the compact drives its right lane
+
+
+def write_crossing_mesh(rel, x_range, y_range, step):
+    """A flat plan grid of squares (two triangles each), the squares inside either road 'carriageway', the rest
+    'verge' (materials in the .mtl beside it)."""
+    base = os.path.join(ROOT, "cases", rel)
+    nx, ny = int((x_range[1] - x_range[0]) / step), int((y_range[1] - y_range[0]) / step)
+    lines = ["# Crossroads for cases/collision/junction_right_angle.json, written by tools/make_cases.py. z up, m.",
+             f"mtllib {os.path.basename(base)}.mtl", "o crossing"]
+    for j in range(ny + 1):
+        for i in range(nx + 1):
+            lines.append(f"v {x_range[0] + i * step:g} {y_range[0] + j * step:g} 0")
+    faces = {"carriageway": [], "verge": []}
+    for j in range(ny):
+        for i in range(nx):
+            cx, cy = x_range[0] + (i + 0.5) * step, y_range[0] + (j + 0.5) * step
+            on_road = JUNCTION_MAIN_Y[0] < cy < JUNCTION_MAIN_Y[1] or JUNCTION_SIDE_X[0] < cx < JUNCTION_SIDE_X[1]
+            a = j * (nx + 1) + i + 1  # OBJ indices start at 1
+            b, c, d = a + 1, a + nx + 2, a + nx + 1
+            faces["carriageway" if on_road else "verge"] += [f"f {a} {b} {c}", f"f {a} {c} {d}"]
+    for mat, fs in faces.items():
+        lines += [f"usemtl {mat}"] + fs
+    with open(base + ".obj", "w") as f:
+        f.write("\n".join(lines) + "\n")
+    with open(base + ".mtl", "w") as f:
+        f.write("newmtl carriageway\nKd 0.25 0.25 0.25\n\nnewmtl verge\nKd 0.35 0.5 0.25\n")
+
+
+write_crossing_mesh("collision/junction_crossing", (0.0, 80.0), (-30.0, 14.0), 1.0)
 junction = [vehicle("sedan", "mid_sedan", 10.0, -1.75, 0, 50, brake_at(2.2)),
             vehicle("compact", "compact_car", 31.1, -21.1, 90, 40, brake_at(1.3))]
 write("collision/junction_right_angle.json", collision_case(
     "Right-angle junction collision, 50 and 40 km/h",
-    "A sedan crosses eastbound at 50 km/h; a compact car from the side street (northbound, 40 km/h, the asphalt off "
-    "the road's mesh) brakes too late and strikes the sedan's right side at about 1.5 s. Impulse model.",
-    junction, "impulse", 5.0, 0.001, road__length_m=80, road__off_road={"surface": "dry_asphalt"}))
+    "A sedan crosses eastbound at 50 km/h; a compact car from the side street (northbound, 40 km/h) brakes too late "
+    "and strikes the sedan's right side at about 1.5 s. Impulse model. The crossroads (7 m carriageways, grass "
+    "verges) is the mesh junction_crossing.obj beside the case.",
+    junction, "impulse", 5.0, 0.001,
+    road={"generator": "import", "surface": "dry_asphalt",
+          "import": {"file": "junction_crossing.obj", "materials": {"carriageway": "dry_asphalt", "verge": "grass"}}}))
 
 # Rear-end: the compact car ahead brakes hard (ABS) from 50 km/h; the sedan 20 m behind at 60 km/h brakes only at
 # 2.2 s and runs into it as it comes to rest. Soft contact: the crush profiles of the sedan's front and the
@@ -340,3 +448,32 @@ write("collision/offset_head_on_guardrail.json", collision_case(
     "A sedan at 70 km/h meets an SUV at 60 km/h that has drifted over the centre line, left fronts overlapping by "
     "about 1 m at 1.5 s; the sedan is thrown back, yawing, and its rear swings into the parapet. Impulse model.",
     head_on, "impulse", 6.0, 0.001, road__length_m=120, guardrails=parapets))
+
+# ---- Reconstruction of a collision (docs/reconstruction.md): the junction above, both speeds unknown ----
+# Made cheap to search: 2 ms steps, a 1 m mesh, lumped brake lines; both drivers brake from about the impact.
+# Evidence from a run at 50 and 40 km/h (rest of the sedan at (40.53, -1.50) heading -23.0 degrees, of the
+# compact at (33.34, -1.81) heading 21.4 degrees, impact point (31.10, -2.64) at 1.53 s, the compact's speed 1 s
+# before it 39.7 km/h), rounded and moved within the tolerances.
+recon_junction = [vehicle("sedan", "mid_sedan", 10.0, -1.75, 0, 45, brake_at(1.3)),
+                  vehicle("compact", "compact_car", 31.1, -21.1, 90, 45, brake_at(1.3))]
+for v in recon_junction:
+    v["brakes"]["lines"] = "lumped"
+c = collision_case(
+    "Reconstruction: right-angle junction collision, both speeds unknown",
+    "The junction collision of collision/junction_right_angle.json with both drivers braking from about the "
+    "impact. The scene gives both rest positions and headings and the point of impact; the compact car's EDR its "
+    "speed 1 s before the impact. Unknowns: both initial speeds. Evidence from a run at 50 and 40 km/h.",
+    recon_junction, "impulse", 5.5, 0.002, road__length_m=60, road__node_spacing_m=1.0,
+    road__off_road={"surface": "dry_asphalt"})
+c["simulation"]["output_hz"] = 50
+c["evidence"] = [
+    {"kind": "rest", "vehicle": "sedan", "label": "sedan at rest (survey)", "x_m": 40.9, "y_m": -1.7,
+     "heading_deg": -20, "tolerance_m": 1.0, "tolerance_deg": 10},
+    {"kind": "rest", "vehicle": "compact", "label": "compact at rest (survey)", "x_m": 33.0, "y_m": -1.4,
+     "heading_deg": 24, "tolerance_m": 1.0, "tolerance_deg": 10},
+    {"kind": "impact", "vehicle": "sedan", "other_vehicle": "compact", "label": "debris field centre",
+     "x_m": 31.3, "y_m": -2.7, "tolerance_m": 0.5},
+    {"kind": "speed", "vehicle": "compact", "label": "compact EDR pre-crash speed", "event": "impact", "t_s": -1.0,
+     "speed_kmh": 40.5, "tolerance_kmh": 2.0}]
+c["unknowns"] = [unknown("/vehicles/0/initial/speed_kmh", 40, 60), unknown("/vehicles/1/initial/speed_kmh", 30, 50)]
+write("reconstruction/junction_two_speeds.json", c)

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "scene/event_text.h"
+
 namespace crashsim {
 namespace {
 
@@ -18,7 +20,8 @@ SceneVehicle scene_vehicle(const VehicleParams& v, std::string name, const std::
   out.wheel_radius_m = v.wheel_radius_m;
   out.mass_kg = v.total_mass_kg();
   out.samples = samples;
-  out.events = events;
+  for (const Event& e : events)
+    out.events.push_back({e.t_s, event_kind_name(e.kind), event_label(e), e.x_m, e.y_m, e.yaw_rad});
   out.colour = vehicle_colour(k);
   return out;
 }
@@ -34,7 +37,7 @@ SceneInput scene_input(const Model& m, const Results& r) {
   in.end_reason = r.end_reason;
   for (size_t k = 0; k < r.vehicles.size(); ++k) {
     const VehicleResults& v = r.vehicles[k];
-    in.vehicles.push_back(scene_vehicle(m.vehicles[k].vehicle, v.name, v.samples, v.events, static_cast<int>(k)));
+    in.vehicles.push_back(scene_vehicle(m.vehicles[k].params(), v.name, v.samples, v.events, static_cast<int>(k)));
   }
   for (const Collision& c : r.collisions)
     in.collisions.push_back({c.t_s, c.point_m, c.vehicles, c.v_pre_mps, c.v_post_mps});

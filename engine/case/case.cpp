@@ -137,6 +137,21 @@ void check_settles(const Model& m, bool list_form) {
   }
 }
 
+// The "simulation" block: duration, step, output rate, stop at rest; its defaults are SimSettings'.
+void read_simulation(ObjReader& top, const std::string& path, SimSettings& sim) {
+  auto r = top.optional_object("simulation");
+  if (!r) return;
+  sim.duration_s = r->number("duration_s", Range{0.0, 3600.0, true}, sim.duration_s);
+  sim.dt_s = r->number("dt_s", Range{kMinStep_s, 0.01}, sim.dt_s);
+  sim.output_hz = r->number("output_hz", Range{1.0, 10000.0}, sim.output_hz);
+  sim.stop_at_rest = r->boolean("stop_at_rest", sim.stop_at_rest);
+  r->finish();
+  if (sim.output_hz * sim.dt_s > 1.0 + 1e-9)
+    fail(path, "/simulation/output_hz", "expected at most 1/dt_s = " + std::to_string(1.0 / sim.dt_s) +
+                                            " Hz (got " + std::to_string(sim.output_hz) + ")");
+  check_work(sim, path);
+}
+
 bool touches(const std::vector<CaseValue>& values, const std::string& section) {
   for (const CaseValue& v : values)
     if (v.pointer == section || v.pointer.rfind(section + "/", 0) == 0) return true;
@@ -174,23 +189,14 @@ Model compile(Json j, const CaseSource& src, RoadReuse reuse) {
   if (m.name.empty()) fail(path, "/name", "expected a non-empty name (it titles every output)");
   m.description = top.string("description", "");
 
-  if (auto sim = top.optional_object("simulation")) {
-    m.sim.duration_s = sim->number("duration_s", Range{0.0, 3600.0, true}, m.sim.duration_s);
-    m.sim.dt_s = sim->number("dt_s", Range{kMinStep_s, 0.01}, m.sim.dt_s);
-    m.sim.output_hz = sim->number("output_hz", Range{1.0, 10000.0}, m.sim.output_hz);
-    m.sim.stop_at_rest = sim->boolean("stop_at_rest", m.sim.stop_at_rest);
-    sim->finish();
-    if (m.sim.output_hz * m.sim.dt_s > 1.0 + 1e-9)
-      fail(path, "/simulation/output_hz", "expected at most 1/dt_s = " + std::to_string(1.0 / m.sim.dt_s) +
-                                              " Hz (got " + std::to_string(m.sim.output_hz) + ")");
-    check_work(m.sim, path);
-  }
+  read_simulation(top, path, m.sim);
   read_surface_tables(top, j, path, options, m.surfaces);
   // One vehicle at the top level, or a "vehicles" list: never both.
   const bool list_form = top.has("vehicles");
   if (list_form) {
+    top.record("vehicles", "required");  // the schema's two forms: this list, or the top-level vehicle
     for (const char* k : {"vehicle", "initial", "driver", "brakes", "test"})
-      if (top.has(k)) fail(path, std::string("/") + k, std::string("expected no top-level \"") + k + "\" beside /vehicles (each vehicle holds its own)");
+      if (top.record(k, "refused"), top.has(k)) fail(path, std::string("/") + k, std::string("expected no top-level \"") + k + "\" beside /vehicles (each vehicle holds its own)");
   } else {
     m.vehicles.resize(1);
     m.vehicles[0].name = "A";
@@ -204,19 +210,23 @@ Model compile(Json j, const CaseSource& src, RoadReuse reuse) {
   if (const Json* rails = top.array("guardrails", 0, 1000)) parse_guardrails(*rails, "/guardrails", ctx, m.guardrails);
   if (list_form) read_vehicle_list(top, m, ctx, m.vehicles);
   else read_vehicle_start(top, m, ctx, test, m.vehicles[0]);
+  resolve_driver_triggers(m, list_form);
   // Collisions between vehicles: the case's settings, or the defaults with each preset's crush class.
   auto collision = top.optional_object("collision");
   if (collision || m.vehicles.size() > 1) {
     std::vector<std::string> names, presets;
-    for (const WorldVehicle& w : m.vehicles) names.push_back(w.name), presets.push_back(w.vehicle.name);
+    for (const WorldVehicle& w : m.vehicles) names.push_back(w.name), presets.push_back(w.params().name);
     m.collision = parse_collision(collision ? &*collision : nullptr, ctx, names, presets);
   }
   // A plain run ignores the reconstruction keys, but they are checked here so `validate` catches mistakes.
-  read_study_lists(top, path);
+  std::vector<std::string> vehicle_names;
+  if (list_form)
+    for (const WorldVehicle& w : m.vehicles) vehicle_names.push_back(w.name);
+  read_study_lists(top, path, vehicle_names);
   read_uncertain_key(top, path);
   top.finish();
   for (WorldVehicle& w : m.vehicles) {
-    w.vehicle_model = compile_vehicle(w.vehicle);
+    w.vehicle_model = compile_vehicle(w.params());
     w.brake_model = std::make_shared<const BrakeModel>(compile_brakes(*w.brakes, m.sim.dt_s));
   }
   build_road_of(m, src, reuse);
@@ -255,11 +265,11 @@ std::shared_ptr<const CaseSource> read_case(const std::string& path, const CaseO
   return read_case_text(read_file_bytes(path), path, options);  // regular files only, size-limited
 }
 
-Model load_case(const CaseSource& source, const std::vector<CaseValue>& values) {
+Model load_case(const CaseSource& source, const std::vector<CaseValue>& values, BrakeLines lines) {
   RoadReuse reuse = RoadReuse::whole;
   if (touches(values, "/road")) reuse = RoadReuse::none;
   else if (touches(values, "/surfaces")) reuse = RoadReuse::geometry;
-  return compile(apply_values(source, values), source, reuse);
+  return compile(apply_values(source, values, lines), source, reuse);
 }
 
 Model load_case(const std::string& path, const CaseOptions& options) { return load_case(*read_case(path, options)); }

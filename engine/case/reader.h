@@ -31,10 +31,14 @@ struct Range { double lo, hi; bool lo_open = false; };  // [lo, hi] or (lo, hi]
 // can never drift from the parser. Off (null) except in those tests.
 struct ReadRecord {
   std::string file, pointer;
-  std::string kind;  // number, integer, boolean, string, choice, object, array
+  // number, integer, boolean, string, choice, object, array, vec2, vec3, any; and two that only say what the
+  // object must or must not hold: required (present, read elsewhere), refused (an error if present)
+  std::string kind;
   Range range{0, 0};
   bool required = false;
   std::vector<std::string> choices;
+  std::string unit;  // of a number: from the key's suffix (unit_of_key, "_kmh" -> "km/h"), or what the reader
+                     // states (points are metres); "" for plain numbers
 };
 void set_read_recorder(std::vector<ReadRecord>* records);  // this thread only
 
@@ -95,7 +99,10 @@ void parse_guardrails(const Json& list, const std::string& pointer, const CaseCo
                       std::vector<Guardrail>& out);
 // A vehicle's "driver" object (after road and guardrails are read).
 void parse_driver(ObjReader& r, const Model& m, const VehicleParams& vehicle, Driver& out);
-StudySpec read_study_lists(ObjReader& top, const std::string& file);  // the top level's evidence and unknowns
+// Once every vehicle is read: a reaction triggered by another vehicle gets that vehicle's index, or an InputError.
+void resolve_driver_triggers(Model& m, bool list_form);
+// The top level's evidence and unknowns; `vehicle_names`: the vehicles list's names (empty: single-vehicle form).
+StudySpec read_study_lists(ObjReader& top, const std::string& file, const std::vector<std::string>& vehicle_names);
 std::shared_ptr<const BrakeParams> parse_brakes(ObjReader* r, const CaseContext& ctx,
                                                 const VehicleParams& vehicle);  // r null: defaults
 UncertainSpec read_uncertain_key(ObjReader& top, const std::string& file);  // the top level's uncertain

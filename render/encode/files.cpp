@@ -33,13 +33,13 @@ std::string Provenance::line() const {
   return software.empty() || comment.empty() ? software + comment : software + "; " + comment;
 }
 
-// The image data of an RGBA8 PNG: every row filtered with "Up" (type 2: the difference to the row above, which is
-// zero over the flat areas pictures are made of), deflated by zlib at level 6. Three to five times faster than
-// trying all five filters per row and stb's own deflate, for files of about the same size.
+// The image data of an RGBA8 PNG: every row filtered "Up" (the difference to the row above: zero over the flat
+// areas pictures are made of), then zlib at level 1: on a 1080p top view 14 ms against level 6's 27 ms, for a
+// file 1.4x larger (level 1's run-length strategy is no faster and 1.7x larger still).
 std::string png_idat(const std::vector<std::uint8_t>& rgba, int width, int height) {
   const std::size_t row = static_cast<std::size_t>(width) * 4, n = (row + 1) * static_cast<std::size_t>(height);
-  // Uninitialised buffers: every byte is written before it is read (zero-filling 8 MB twice per picture showed
-  // in the profile).
+  // Uninitialised buffer: every byte is written before it is read (zero-filling 8 MB per picture showed in the
+  // profile).
   const std::unique_ptr<std::uint8_t[]> filtered(new std::uint8_t[n]);
   for (int y = 0; y < height; ++y) {
     std::uint8_t* out = &filtered[(row + 1) * static_cast<std::size_t>(y)];
@@ -50,10 +50,11 @@ std::string png_idat(const std::vector<std::uint8_t>& rgba, int width, int heigh
       for (std::size_t i = 0; i < row; ++i) out[1 + i] = static_cast<std::uint8_t>(cur[i] - cur[i - row]);
   }
   uLongf size = compressBound(static_cast<uLong>(n));
-  const std::unique_ptr<Bytef[]> z(new Bytef[size]);
-  if (compress2(z.get(), &size, filtered.get(), static_cast<uLong>(n), 6) != Z_OK)
+  std::string out(size, '\0');
+  if (compress2(reinterpret_cast<Bytef*>(out.data()), &size, filtered.get(), static_cast<uLong>(n), 1) != Z_OK)
     throw std::runtime_error("PNG encoding failed");
-  return std::string(reinterpret_cast<const char*>(z.get()), size);
+  out.resize(size);
+  return out;
 }
 
 std::string encode_png(const std::vector<std::uint8_t>& rgba, int width, int height, int dpi, const Provenance& from) {

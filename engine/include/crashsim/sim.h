@@ -1,4 +1,4 @@
-// Running a Model: the mutable State (cf. mjData), one step, and a whole run.
+// Running a Model: the mutable State (cf. mjData), its speed-up Scratch, one step, and a whole run.
 #pragma once
 #include <functional>
 
@@ -10,10 +10,9 @@
 
 namespace crashsim {
 
-// What evolves of one vehicle.
+// What evolves of one vehicle, with what its last step produced (outputs the next step and the observers read).
 struct VehicleSimState {
   VehicleState vehicle;
-  VehicleScratch vehicle_scratch;  // caches only
   BrakeState brakes;
   VehicleOutputs vehicle_out;
   BrakeOutputs brake_out;
@@ -37,30 +36,49 @@ struct State {
   int failed_vehicle = -1;  // the vehicle whose step diverged or lost the ground; -1 none
 };
 
-void init_state(const Model& m, State& s);
+// Pure speed-up caches of a run, kept apart from State: a step from a fresh Scratch gives the same bits, so a
+// State copied at any step and resumed with Scratch(m) continues the run exactly.
+struct Scratch {
+  std::vector<VehicleScratch> vehicles;  // as Model::vehicles: first RK stage, tyre curve memos, ground hints
+  Scratch() = default;
+  explicit Scratch(const Model& m) : vehicles(m.vehicles.size()) {}
+};
+
+// The state at t = 0 (every vehicle settled on the road); `k` is sized for m and reset.
+void init_state(const Model& m, State& s, Scratch& k);
 // Advances one dt: for each vehicle its driver, brakes (sub-stepped) with the wheel speeds at the step's start,
-// then its RK4 step; then the contacts between vehicles. Allocates nothing.
-StepStatus step(const Model& m, State& s);
+// then its RK4 step; then the contacts between vehicles. `k` is Scratch(m) or the one the previous step used.
+// Allocates nothing.
+StepStatus step(const Model& m, State& s, Scratch& k);
 
 // A whole run from t = 0 until duration, rest, leaving the road or divergence. `progress` gets t / duration.
 Results simulate(const Model& m, const std::function<void(double)>& progress = {});
 
 // Step convergence of a case: run at its dt_s and at dt_s / 2. Converged when both end the same way (not by
-// divergence), the final positions differ by less than `tolerance` of the path length and, if both came to rest,
-// the stopping distances by less than `tolerance` of the finer one (only one coming to rest is not converged).
+// divergence) and, for every vehicle, the final positions differ by less than `tolerance` of its path length and,
+// if it came to rest in both, the stopping distances by less than `tolerance` of the finer one (coming to rest in
+// only one is not converged).
+struct StepVehicle {
+  double path_m = 0, final_x_m = 0, final_y_m = 0, final_heading_rad = 0;
+  std::optional<double> stop_distance_m;
+};
 struct StepRun {
   double dt_s = 0;
   EndReason end = EndReason::duration;
-  double t_end_s = 0, path_m = 0, final_x_m = 0, final_y_m = 0, final_heading_rad = 0;
-  std::optional<double> stop_distance_m;
+  double t_end_s = 0;
+  std::vector<StepVehicle> vehicles;  // in the case's order
+};
+struct StepChange {  // one vehicle's, coarse against fine
+  double position_change = 0;         // |final position difference| / fine path length
+  std::optional<double> stop_change;  // |stop difference| / fine stop, when both stopped
+  double heading_change_rad = 0;      // wrapped to [-pi, pi]
+  bool converged = false;
 };
 struct StepCheck {
   StepRun coarse, fine;
   double tolerance = 0.005;
-  double position_change = 0;           // |final position difference| / fine path length
-  std::optional<double> stop_change;    // |stop difference| / fine stop, when both stopped
-  double heading_change_rad = 0;        // wrapped to [-pi, pi]
-  bool converged = false;
+  std::vector<StepChange> vehicles;  // in the case's order
+  bool converged = false;            // both runs end alike and every vehicle converged
 };
 StepCheck check_step(const Model& m, double tolerance = 0.005);
 

@@ -22,6 +22,7 @@ struct EvidenceOverlay {
   bool has_heading = false;                   // rest: the measured outline's heading
   double heading_rad = 0;
   std::string label;
+  int vehicle = 0;  // index into SceneInput::vehicles: whose outline a rest item draws
 };
 
 // A colour in pictures, linear 0..1.
@@ -32,6 +33,14 @@ struct Rgb {
 // order, repeating after eight.
 Rgb vehicle_colour(int k);
 
+// An event of a vehicle as the pictures show it, named by the app (app/scene): `kind` as summary.json has it
+// ("brake_on"; its colour), `label` the words drawn ("first lock fl").
+struct SceneEvent {
+  double t_s = 0;
+  std::string kind, label;
+  double x_m = 0, y_m = 0, yaw_rad = 0;
+};
+
 // One vehicle of a run as the pictures need it: its shape, mass and what it did.
 struct SceneVehicle {
   std::string name;                     // "A"; legends and labels name the vehicle by it
@@ -40,7 +49,7 @@ struct SceneVehicle {
   double wheel_radius_m = 0.3, wheel_width_m = 0.2;
   double mass_kg = 0;                   // for the momentum diagram
   std::vector<Sample> samples;          // its time series; tyre marks are drawn where its wheels slide
-  std::vector<Event> events;
+  std::vector<SceneEvent> events;
   Rgb colour = vehicle_colour(0);       // of its outlines and path when several vehicles are drawn
 };
 
@@ -121,7 +130,10 @@ struct VideoOptions {
   bool perspective = false;  // 3-D chase camera with the car mesh (overrides follow)
   int gif_width_px = 640;    // GIF is written at this width (height keeps the aspect), gif_fps fps
   int gif_fps = 20;          // must divide 100: GIF delays are whole centiseconds
-  int msaa_samples = 4;
+  int msaa_samples = 4;        // top view
+  // 3-D chase view: 0 draws without multisampling and antialiases the edges in one post-process pass (4x MSAA on
+  // llvmpipe costs about three times as much per frame; docs/render.md)
+  int chase_msaa_samples = 0;
   std::function<void(double fraction)> progress;  // called after each frame, 0..1
 };
 
