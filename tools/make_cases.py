@@ -96,9 +96,7 @@ for tag, surface, words in (("a", "dry_asphalt", "dry"), ("b", "wet_asphalt", "w
         f"Reproduces Fig 15{tag}: an ABS stop from 60 km/h on {words} asphalt. Plot vehicle speed, wheel angular "
         "velocity, tyre slip and tyre friction against time: the ABS cycles the pressure, the slip stays near the "
         "friction peak and the wheels never lock above walking speed.",
-        simulation__output_hz=500, road__surface=surface, brakes__abs=True,
-        # wet: at 2 ms and 1 ms halving moves the stop by 0.56-0.59 % (the phase of the ABS cycles), at 0.5 ms 0.03 %
-        simulation__dt_s=0.002 if surface == "dry_asphalt" else 0.0005))
+        simulation__output_hz=500, road__surface=surface, brakes__abs=True))
 
 # ---- standards ----
 for code, preset in (("TB11", "compact_car"), ("TB21", "mid_sedan"), ("TB32", "mid_sedan")):
@@ -282,6 +280,8 @@ write("studies/surveyed_street_pothole.json", case(
     "The road is a surveyed surface (assets/scans/street_scan.obj, imported through assimp) with wheel ruts and a "
     "40 mm pothole at (12, -1.2) under the left wheels; the verges are grass. The car brakes with ABS from 40 km/h; "
     "the pothole shows in the left wheels' travel and normal reaction.",
+    # 0.5 ms: halving 1 ms moves the final position by 8.2 % (main before issue 15: 4.7 %), halving 0.5 ms by
+    # 0.022 % (the pothole hit decides which front wheel the yaw-moment delay takes for the low-mu one)
     simulation__duration_s=4.0, simulation__output_hz=500, simulation__dt_s=0.0005,
     road={"generator": "import", "surface": "dry_asphalt",
           "import": {"file": "../../assets/scans/street_scan.obj", "scale": 1.0, "up_axis": "z",
