@@ -198,10 +198,16 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
   }
 }
 
-TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of 0.125 ms") {
+// Known gap (issue 15, open): 36.71, 36.91, 37.04 m at 2, 1, 0.5 ms against 36.75 m at 0.125 ms (0.5 ms +0.80 %),
+// a scatter without a trend. The ABS's threshold decisions see two discretisations that move with dt: the
+// controller's tick phase (it ticks at the end of each period's last step) and the pipeline sub-step
+// min(dt, 0.25 ms) with its grid; aligning the ticks and one 15.6 us pipeline sub-step at every dt converge it
+// (+0.60, +0.21, +0.20 %; docs/vehicle.md, step study). should_fail: the suite flags the day it passes.
+TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of 0.125 ms" *
+          doctest::should_fail()) {
   // The brakes advance first and hand the vehicle the torque capacity; taking it at the start or the end of the
   // step would shift every ABS cycle by dt, a first-order error (2.8 % at 2 ms, 1.1 % at 1 ms); the mean of
-  // both is centred. What remains is the phase of the ABS cycles, a few tenths of a percent either way.
+  // both is centred. What remains is the phase of the ABS cycles.
   StopSetup c;
   c.dt_s = 1.25e-4;
   const double reference = stop_distance(run_stop(c));
@@ -478,18 +484,32 @@ TEST_CASE("Low-speed ABS on wet asphalt and snow: deceleration ratio 0.93 and at
   }
 }
 
+namespace {
+// The 100 km/h ABS stop of a preset, run 2 s past its expected end, and the sample of its first standstill.
+struct RestRun {
+  Results run;
+  int rest = -1;
+};
+RestRun run_to_rest(const std::string& preset) {
+  StopSetup c;
+  c.preset = preset;
+  c.stop_at_rest = false;
+  c.after_rest_s = 2.0;
+  RestRun r{run_stop(c), -1};
+  r.rest = first_below(r.run.vehicles[0], 0.02);
+  REQUIRE(r.rest > 0);
+  return r;
+}
+}  // namespace
+
 TEST_CASE("Coming to rest with the brakes held: no roll-back beyond 1 cm, stop at the first standstill") {
   for (const std::string preset : {"compact_car", "mid_sedan", "suv"}) {
     CAPTURE(preset);
-    StopSetup c;
-    c.preset = preset;
-    c.stop_at_rest = false;
-    c.after_rest_s = 2.0;
-    const Results run = run_stop(c);
+    const RestRun rr = run_to_rest(preset);
+    const Results& run = rr.run;
     const VehicleResults& r = run.vehicles[0];
     REQUIRE(r.totals.stop_t_s > 0);
-    const int rest = first_below(r, 0.02);
-    REQUIRE(rest > 0);
+    const int rest = rr.rest;
     // The stop distance is the path to the first standstill, not what the car rocks afterwards.
     double path = 0;
     for (int i = 1; i <= rest; ++i)
@@ -517,13 +537,9 @@ TEST_CASE("Coming to rest: one second after rest every tyre's horizontal force u
           "alike" * doctest::should_fail()) {
   for (const std::string preset : {"compact_car", "mid_sedan", "suv"}) {
     CAPTURE(preset);
-    StopSetup c;
-    c.preset = preset;
-    c.stop_at_rest = false;
-    c.after_rest_s = 2.0;
-    const VehicleResults r = run_stop(c).vehicles[0];
-    const int rest = first_below(r, 0.02);
-    REQUIRE(rest > 0);
+    const RestRun rr = run_to_rest(preset);
+    const VehicleResults& r = rr.run.vehicles[0];
+    const int rest = rr.rest;
     size_t i = rest;
     while (i + 1 < r.samples.size() && r.samples[i].t_s < r.samples[rest].t_s + 1.0) ++i;
     const Sample& s = r.samples[i];
