@@ -289,10 +289,11 @@ TEST_CASE("crashsim reconstruct writes reconstruction.json with the documented k
 namespace {
 
 // The shipped right-angle junction collision made cheap for the suite: a short straight mesh, 2 ms steps, lumped brake
-// lines, both drivers braking from about the impact so both cars come to rest (at 3.4 s; the run ends at 5 s).
+// lines, both drivers braking from about the impact so both cars come to rest (first standstill at 3.1 and 3.9 s; the
+// cars then rock on their held tyres at up to 0.5 km/h, issue 15 item 4, so the run ends at rest at 5.8 s).
 ordered_json junction(double sedan_kmh, double compact_kmh) {
   ordered_json j = read_json(source_path("cases/collision/junction_right_angle.json"));
-  j["simulation"] = {{"duration_s", 5.5}, {"dt_s", 0.002}, {"output_hz", 50}, {"stop_at_rest", true}};
+  j["simulation"] = {{"duration_s", 7.0}, {"dt_s", 0.002}, {"output_hz", 50}, {"stop_at_rest", true}};
   // A straight road paved beyond its edges stands in for the crossing's mesh (cheaper, and the side street's
   // paving is what the compact runs on).
   j["road"] = {{"generator", "straight"}, {"length_m", 60}, {"width_m", 7.0}, {"node_spacing_m", 1.0},
