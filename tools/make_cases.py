@@ -57,8 +57,8 @@ for axle, words in (("front", "front wheels only: the locked front axle keeps th
     write(f"paper/fig09b_{axle}_only.json", case(
         f"Fig 9b: 60 km/h, dry asphalt, {axle} wheels braked",
         f"Reproduces Fig 9b: braking the {words}. The road has a 2 % crossfall falling to the right, the small "
-        "disturbance every real road has.",
-        brakes__braked_wheels=axle, road__crossfall_pct=-2.0))
+        "disturbance every real road has. Beyond the shoulders a grass verge, where the spinning car may end up.",
+        brakes__braked_wheels=axle, road__crossfall_pct=-2.0, road__off_road={"surface": "grass"}))
 write("paper/fig09c_slippery_section.json", case(
     "Fig 9c: 60 km/h, slippery section under the left wheels, all wheels braked",
     "Reproduces Fig 9c: all wheels braked (no ABS) while the left wheels run onto an icy section from x = 15 m to "
@@ -280,7 +280,9 @@ write("studies/surveyed_street_pothole.json", case(
     "The road is a surveyed surface (assets/scans/street_scan.obj, imported through assimp) with wheel ruts and a "
     "40 mm pothole at (12, -1.2) under the left wheels; the verges are grass. The car brakes with ABS from 40 km/h; "
     "the pothole shows in the left wheels' travel and normal reaction.",
-    simulation__duration_s=4.0, simulation__output_hz=500, simulation__dt_s=0.001,
+    # 0.5 ms: halving 1 ms moves the final position by 8.2 % (main before issue 15: 4.7 %), halving 0.5 ms by
+    # 0.022 % (the pothole hit decides which front wheel the yaw-moment delay takes for the low-mu one)
+    simulation__duration_s=4.0, simulation__output_hz=500, simulation__dt_s=0.0005,
     road={"generator": "import", "surface": "dry_asphalt",
           "import": {"file": "../../assets/scans/street_scan.obj", "scale": 1.0, "up_axis": "z",
                      "offset_m": [0, 0, 0], "materials": {"asphalt": "dry_asphalt", "verge": "grass"}}},

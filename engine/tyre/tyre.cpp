@@ -13,6 +13,10 @@ constexpr double kLowSpeedDampingRatio = 0.7;
 // Shape bounds: a -> 0 is the parabola 2 rho - rho^2, a -> infinity a step; 15 keeps the initial slope
 // (about a mu_peak / slip_peak) within what the tyre-spin mode tolerates at the largest step.
 constexpr double kShapeMin = 1e-3, kShapeMax = 15.0;
+// Damping ratio of the wheel/tread torsional mode from the carcass alone (zero slip, standstill). The
+// relaxation model's own damping of that mode, V / (2 sigma omega_n), vanishes as the car slows, so below
+// 30 km/h the wheel rang at 50-60 Hz under the ABS (issue 15); a carcass damper keeps it.
+constexpr double kCarcassDampingRatio = 0.2;
 
 void set_shape(FrictionCurve& c, double a) {
   c.a = a;
@@ -29,6 +33,20 @@ double slide_ratio(double a, double rs, double& dr_da) {
   const double dnum = rs * (es + (a - 1.0) * e), dden = a * e;
   dr_da = (dnum * den - num * dden) / (den * den);
   return num / den;
+}
+// The carcass damper's force per unit load (c u', + braking) as the patch transmits it, at normalised fore-aft
+// slip rx: through the rising branch of the curve, so c u' in the linear range (shifted by c u' / initial slope),
+// less towards the peak, nothing at or past it, and never turning the force around. The patch carries the
+// carcass's whole force, so the damper cannot push it beyond the friction there: a linear c u' exceeded mu on ice
+// and held the sliding wheels locked as they should spin back up (issue 15).
+double carcass_damper(const TyreCurves& c, double rx, double damper_force) {
+  const double slope = c.lon.initial_slope();
+  if (damper_force == 0 || !(slope > 0)) return 0.0;
+  const double rho = std::clamp(rx, -1.0, 1.0);
+  const double shifted = rx >= 0 ? std::clamp(rho + damper_force / slope, 0.0, 1.0)
+                                 : std::clamp(rho + damper_force / slope, -1.0, 0.0);
+  const auto signed_mu = [&c](double r) { return r >= 0 ? c.lon.value(r) : -c.lon.value(r); };
+  return signed_mu(shifted) - signed_mu(rho);
 }
 }  // namespace
 
@@ -84,6 +102,7 @@ TyreCurves tyre_curves(const SurfaceFriction& f) {
   c.lat = c.lat_is_lon ? c.lon : friction_curve(f.mu_lat_peak, f.mu_lat_slide, rho_slide);
   c.inv_mu_long_peak = f.mu_long_peak > 0 ? 1.0 / f.mu_long_peak : 0.0;
   c.inv_mu_lat_peak = f.mu_lat_peak > 0 ? 1.0 / f.mu_lat_peak : 0.0;
+  c.lon_rho_slide_hold = c.lon.rising_inverse(f.mu_long_slide);
   return c;
 }
 
@@ -100,6 +119,18 @@ const TyreCurves& TyreCurveMemo::get(const SurfaceFriction& f) {
 double cornering_stiffness_per_load(double c0, double load_sensitivity, double fz, double fz_nominal) {
   const double scale = 1.0 - load_sensitivity * (fz / fz_nominal - 1.0);
   return c0 * std::max(0.2, scale);
+}
+
+double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, double spin_mass_per_load) {
+  const double k = c.lon.initial_slope() * c.lon.rho_slide / relaxation_long_m;  // per unit load, 1/m
+  return 2.0 * kCarcassDampingRatio * std::sqrt(k * spin_mass_per_load);
+}
+
+double deflection_rate_long(const TyreCurves& c, double slip_vel_long, double ref_speed, double slip_long,
+                            double carcass_damping) {
+  const double c_kappa = c.lon.initial_slope() * c.lon.rho_slide;
+  if (!(c_kappa > 0)) return slip_vel_long - ref_speed * slip_long;
+  return (slip_vel_long - ref_speed * slip_long) / (1.0 + carcass_damping * ref_speed / c_kappa);
 }
 
 double lateral_peak_slip(const TyreCurves& c, double c_alpha_per_load) {
@@ -138,6 +169,7 @@ TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double
     c.fx = -mu_lon * dx;
     c.fy = -(curves.lat_is_lon ? mu_lon : curves.lat.value(rho_curve)) * dy;
   }
+  c.fx -= carcass_damper(curves, rx, s.carcass_damping * s.defl_rate_long);
   const double fade = std::max(0.0, 1.0 - s.ref_speed * (1.0 / kLowSpeed_mps));
   if (fade > 0) {
     // Critical-ish damping of the body mass (fz / g per unit load) on the tyre's standstill spring.
