@@ -91,10 +91,13 @@ SampleRow inverse_row(const Study& s, std::size_t i) {
   return row;
 }
 
+// A forward sample is compiled unsettled: its run settles the vehicle (once), and a draw it cannot settle is
+// invalid as load_case's InputError would have made it.
 SampleRow run_sample(const Study& s, std::size_t i) {
   try {
-    return s.inverse ? inverse_row(s, i) : forward_row(simulate(load_sample(s, values_of(s, i))));
-  } catch (const InputError&) {
+    if (s.inverse) return inverse_row(s, i);
+    return forward_row(simulate(load_case_unsettled(*s.source, values_of(s, i), lines_of(s.spec))));
+  } catch (const std::runtime_error&) {  // InputError, or vehicle_init's failure to settle
     SampleRow row(1 + s.outputs.size(), std::numeric_limits<double>::quiet_NaN());
     row[0] = kEndInvalid;
     return row;

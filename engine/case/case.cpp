@@ -72,10 +72,11 @@ void read_surfaces(const Json& j, const std::string& file, const std::string& pt
 }
 
 // The surface library, then the case's own surfaces over it.
-void read_surface_tables(ObjReader& top, const Json& j, const std::string& path, const CaseOptions& options,
+void read_surface_tables(ObjReader& top, const Json& j, const std::string& path, const CaseContext& ctx,
                          SurfaceTable& table) {
-  const std::string surfaces_file = options.assets_dir + "/surfaces.json";
-  const Json lib = parse_json_file(surfaces_file);
+  const std::string surfaces_file = ctx.assets_dir + "/surfaces.json";
+  const auto lib_json = ctx.asset_json(surfaces_file);
+  const Json& lib = *lib_json;
   {
     ObjReader r(lib, surfaces_file, "");
     r.string("schema");
@@ -158,30 +159,36 @@ bool touches(const std::vector<CaseValue>& values, const std::string& section) {
   return false;
 }
 
-Model compile(Json j, const CaseSource& src, RoadReuse reuse) {
+RoadReuse road_reuse(const std::vector<CaseValue>& values) {
+  if (touches(values, "/road")) return RoadReuse::none;
+  return touches(values, "/surfaces") ? RoadReuse::geometry : RoadReuse::whole;
+}
+
+// `settle`: check here that every vehicle settles on the road (load_case), or leave it to the run.
+Model compile(Json j, const CaseSource& src, RoadReuse reuse, bool settle) {
   const std::string& path = src.path;
   const CaseOptions& options = src.options;
   Model m;
   m.case_path = path;
   m.case_sha256 = src.sha256;
+  CaseContext ctx;
+  ctx.case_file = path;
+  ctx.case_dir = std::filesystem::absolute(path).parent_path().string();
+  ctx.assets_dir = options.assets_dir;
+  ctx.surfaces = &m.surfaces;
+  ctx.assets = &src.assets;
   // An EN 1317-2 test code supplies the vehicle mass, impact speed and angle unless the case gives them.
   std::optional<En1317Test> test;
   if (j.is_object() && j.contains("test")) {
     if (!j["test"].is_string()) fail(path, "/test", "expected an EN 1317-2 test code such as \"TB11\" (got " +
                                                         describe(j["test"]) + ")");
-    test = parse_en1317_test(j["test"].get<std::string>(), "/test", CaseContext{path, "", options.assets_dir});
+    test = parse_en1317_test(j["test"].get<std::string>(), "/test", ctx);
     if (j.contains("vehicle") && j["vehicle"].is_object() && !j["vehicle"].contains("mass_kg"))
       j["vehicle"]["mass_kg"] = test->mass_kg;
   }
   ObjReader top(j, path, "");
   top.ignore("test");
   top.record("test", "string");
-
-  CaseContext ctx;
-  ctx.case_file = path;
-  ctx.case_dir = std::filesystem::absolute(path).parent_path().string();
-  ctx.assets_dir = options.assets_dir;
-  ctx.surfaces = &m.surfaces;
 
   const std::string schema = top.string("schema");
   if (schema != "crashsim-case/1") fail(path, "/schema", "expected \"crashsim-case/1\" (got " + quoted(schema) + ")");
@@ -190,7 +197,7 @@ Model compile(Json j, const CaseSource& src, RoadReuse reuse) {
   m.description = top.string("description", "");
 
   read_simulation(top, path, m.sim);
-  read_surface_tables(top, j, path, options, m.surfaces);
+  read_surface_tables(top, j, path, ctx, m.surfaces);
   // One vehicle at the top level, or a "vehicles" list: never both.
   const bool list_form = top.has("vehicles");
   if (list_form) {
@@ -231,7 +238,7 @@ Model compile(Json j, const CaseSource& src, RoadReuse reuse) {
   }
   build_road_of(m, src, reuse);
   check_vehicle_starts(m, list_form);
-  check_settles(m, list_form);
+  if (settle) check_settles(m, list_form);
   return m;
 }
 
@@ -266,10 +273,11 @@ std::shared_ptr<const CaseSource> read_case(const std::string& path, const CaseO
 }
 
 Model load_case(const CaseSource& source, const std::vector<CaseValue>& values, BrakeLines lines) {
-  RoadReuse reuse = RoadReuse::whole;
-  if (touches(values, "/road")) reuse = RoadReuse::none;
-  else if (touches(values, "/surfaces")) reuse = RoadReuse::geometry;
-  return compile(apply_values(source, values, lines), source, reuse);
+  return compile(apply_values(source, values, lines), source, road_reuse(values), true);
+}
+
+Model load_case_unsettled(const CaseSource& source, const std::vector<CaseValue>& values, BrakeLines lines) {
+  return compile(apply_values(source, values, lines), source, road_reuse(values), false);
 }
 
 Model load_case(const std::string& path, const CaseOptions& options) { return load_case(*read_case(path, options)); }

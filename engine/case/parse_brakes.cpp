@@ -122,8 +122,8 @@ std::shared_ptr<const BrakeParams> parse_brakes(ObjReader* r, const CaseContext&
   if (exists) {
     const std::string path = named ? preset_path(ctx, "brakes", preset, r->file(), r->pointer("preset"))
                                    : ctx.assets_dir + "/brakes/" + preset + ".json";
-    const Json pj = parse_json_file(path);
-    ObjReader pr(pj, path, "");
+    const auto pj = ctx.asset_json(path);
+    ObjReader pr(*pj, path, "");
     pr.ignore("schema");
     pr.ignore("description");
     pr.ignore("sources");

@@ -21,7 +21,8 @@ void read_properties(ObjReader& r, Guardrail& g) {
 
 Guardrail library_type(const std::string& name, const std::string& pointer, const CaseContext& ctx) {
   const std::string path = ctx.assets_dir + "/guardrails.json";
-  const Json lib = parse_json_file(path);
+  const auto lib_json = ctx.asset_json(path);
+  const Json& lib = *lib_json;
   ObjReader top(lib, path, "");
   top.ignore("schema");
   top.ignore("sources");
@@ -76,7 +77,8 @@ void parse_guardrails(const Json& list, const std::string& pointer, const CaseCo
 
 En1317Test parse_en1317_test(const std::string& code, const std::string& pointer, const CaseContext& ctx) {
   const std::string path = ctx.assets_dir + "/en1317.json";
-  const Json table = parse_json_file(path);
+  const auto table_json = ctx.asset_json(path);
+  const Json& table = *table_json;
   if (!table.contains("tests") || !table["tests"].is_object())
     fail(path, "/tests", "expected an object of test codes");
   const Json& tests = table["tests"];

@@ -116,8 +116,8 @@ void parse_vehicle(ObjReader& r, const CaseContext& ctx, VehicleParams& out) {
   if (r.has("preset")) {
     const std::string name = r.string("preset");
     const std::string path = preset_path(ctx, "vehicles", name, r.file(), r.pointer("preset"));
-    const Json preset = parse_json_file(path);
-    ObjReader pr(preset, path, "");
+    const auto preset = ctx.asset_json(path);
+    ObjReader pr(*preset, path, "");
     pr.ignore("schema");
     out.name = name;
     const auto preset_mass = read_fields(pr, out);

@@ -1,5 +1,7 @@
 #include "case/reader.h"
 
+#include "crashsim/road.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -370,7 +372,7 @@ bool preset_name(const std::string& name) {
 }  // namespace
 
 bool preset_exists(const CaseContext& ctx, const char* folder, const std::string& name) {
-  return preset_name(name) && std::filesystem::is_regular_file(ctx.assets_dir + "/" + folder + "/" + name + ".json");
+  return preset_name(name) && ctx.is_file(ctx.assets_dir + "/" + folder + "/" + name + ".json");
 }
 
 std::string preset_path(const CaseContext& ctx, const char* folder, const std::string& name, const std::string& file,
@@ -387,6 +389,52 @@ std::string preset_path(const CaseContext& ctx, const char* folder, const std::s
   std::string list;
   for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
   fail(file, pointer, "expected a preset of " + dir + " (" + list + ") (got " + quoted(name) + ")");
+}
+
+std::shared_ptr<const Json> AssetCache::json(const std::string& path) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto& j = json_[path];
+  if (!j) {
+    try {
+      j = std::make_shared<const Json>(parse_json_file(path));
+    } catch (...) {
+      json_.erase(path);
+      throw;
+    }
+  }
+  return j;
+}
+
+bool AssetCache::is_file(const std::string& path) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = files_.find(path);
+  return it != files_.end() ? it->second : (files_[path] = std::filesystem::is_regular_file(path));
+}
+
+void AssetCache::check_mesh(const std::string& path) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (meshes_checked_.count(path)) return;
+  check_mesh_file(path);
+  meshes_checked_.insert(path);
+}
+
+std::vector<std::string> AssetCache::mesh_names(const std::string& path) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = mesh_names_.find(path);
+  return it != mesh_names_.end() ? it->second : (mesh_names_[path] = imported_names(path));
+}
+
+std::shared_ptr<const Json> CaseContext::asset_json(const std::string& path) const {
+  return assets ? assets->json(path) : std::make_shared<const Json>(parse_json_file(path));
+}
+bool CaseContext::is_file(const std::string& path) const {
+  return assets ? assets->is_file(path) : std::filesystem::is_regular_file(path);
+}
+void CaseContext::check_mesh(const std::string& path) const {
+  return assets ? assets->check_mesh(path) : check_mesh_file(path);
+}
+std::vector<std::string> CaseContext::mesh_names(const std::string& path) const {
+  return assets ? assets->mesh_names(path) : imported_names(path);
 }
 
 int CaseContext::surface(const std::string& name, const std::string& pointer) const {

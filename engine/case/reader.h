@@ -2,7 +2,11 @@
 // every error carries the file and the JSON pointer. Used by each section parser (parse_*.cpp).
 #pragma once
 #include <initializer_list>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <optional>
 #include <string>
 #include <vector>
@@ -79,10 +83,34 @@ class ObjReader {
 };
 
 // Shared context while reading one case: where things are, and tables already read.
+// The files a case refers to (presets, libraries, imported meshes), read once per CaseSource: every compile of
+// the source sees the same contents, and a study's samples stop re-reading and re-parsing them. Only what was
+// read without error is kept (a failure is met again, with its message, by the next compile). Thread-safe.
+class AssetCache {
+ public:
+  std::shared_ptr<const Json> json(const std::string& path) const;  // parse_json_file's result
+  bool is_file(const std::string& path) const;                       // a regular file
+  void check_mesh(const std::string& path) const;                    // check_mesh_file (InputError)
+  std::vector<std::string> mesh_names(const std::string& path) const;  // imported_names (InputError)
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::map<std::string, std::shared_ptr<const Json>> json_;
+  mutable std::map<std::string, bool> files_;
+  mutable std::set<std::string> meshes_checked_;
+  mutable std::map<std::string, std::vector<std::string>> mesh_names_;
+};
+
 struct CaseContext {
   std::string case_file, case_dir, assets_dir;
   SurfaceTable* surfaces = nullptr;
+  const AssetCache* assets = nullptr;  // the source's; null: every file is read when asked for
   int surface(const std::string& name, const std::string& pointer) const;  // id or InputError
+  // The files the parsers read, through `assets` when there is one.
+  std::shared_ptr<const Json> asset_json(const std::string& path) const;
+  bool is_file(const std::string& path) const;
+  void check_mesh(const std::string& path) const;
+  std::vector<std::string> mesh_names(const std::string& path) const;
 };
 
 // Path of the preset `name` in assets/<folder>/ (e.g. "vehicles"), or InputError at `pointer` of `file`

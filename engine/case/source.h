@@ -1,5 +1,6 @@
-// What read_case() keeps of a case file: its bytes, hash and parsed JSON, and the road built from the file as
-// it is, shared by every load_case() whose values leave /road and /surfaces alone.
+// What read_case() keeps of a case file: its bytes, hash and parsed JSON, the asset files it refers to (read on
+// first use), and the road built from the file as it is, shared by every load_case() whose values leave /road
+// and /surfaces alone.
 #pragma once
 #include <mutex>
 
@@ -12,6 +13,7 @@ class CaseSource {
   std::string path, sha256;
   Json json;
   CaseOptions options;
+  AssetCache assets;
 
   // The road of the unmodified case, built on first use by `build` (under the lock).
   std::shared_ptr<const RoadMesh> shared_road(const std::function<std::shared_ptr<const RoadMesh>()>& build) const;

@@ -27,8 +27,8 @@ constexpr int kMaxWalk = 4;
 
 // Twice the signed area of (u, v, p): the edge function of edge u->v evaluated at p. Written so that the
 // reversed edge v->u gives exactly the negated value in floating point.
-inline double edge_fn(const RoadNode& u, const RoadNode& v, double px, double py) {
-  return (u.x - px) * (v.y - py) - (u.y - py) * (v.x - px);
+inline double edge_fn(double ux, double uy, double vx, double vy, double px, double py) {
+  return (ux - px) * (vy - py) - (uy - py) * (vx - px);
 }
 
 [[noreturn]] void broken(const std::string& what) { throw InputError("road mesh: " + what); }
@@ -38,12 +38,11 @@ inline double edge_fn(const RoadNode& u, const RoadNode& v, double px, double py
 RoadMesh::RoadMesh(std::vector<RoadNode> nodes, std::vector<RoadTriangle> triangles,
                    std::vector<std::string> surface_names, int off_road_surface, SurfaceFriction off_road_friction)
     : nodes_(std::move(nodes)),
-      tris_(std::move(triangles)),
       surface_names_(std::move(surface_names)),
       off_road_surface_(off_road_surface),
       off_road_friction_(off_road_friction) {
-  if (tris_.empty()) broken("no triangles");
-  nodes_.shrink_to_fit(), tris_.shrink_to_fit();  // the mesh lives for the whole run: no growth slack
+  if (triangles.empty()) broken("no triangles");
+  nodes_.shrink_to_fit(), triangles.shrink_to_fit();  // the mesh lives for the whole run: no growth slack
   if (nodes_.size() >= std::numeric_limits<std::uint32_t>::max()) broken("too many nodes");
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const RoadNode& n = nodes_[i];
@@ -52,8 +51,8 @@ RoadMesh::RoadMesh(std::vector<RoadNode> nodes, std::vector<RoadTriangle> triang
     if (n.surface >= surface_names_.size()) broken("node " + std::to_string(i) + " has an unknown surface");
   }
   double e2_max = 0;
-  for (size_t k = 0; k < tris_.size(); ++k) {
-    RoadTriangle& t = tris_[k];
+  for (size_t k = 0; k < triangles.size(); ++k) {
+    RoadTriangle& t = triangles[k];
     for (std::uint32_t id : t.n)
       if (id >= nodes_.size()) broken("triangle " + std::to_string(k) + " refers to a missing node");
     const RoadNode &a = nodes_[t.n[0]], &b = nodes_[t.n[1]], &c = nodes_[t.n[2]];
@@ -70,13 +69,22 @@ RoadMesh::RoadMesh(std::vector<RoadNode> nodes, std::vector<RoadTriangle> triang
   // the longest edge L, so edge functions above 2 kInsideTol L^2 (a factor 2 to spare) put the point out of
   // every other element's reach.
   hint_edge_min_ = 4.0 * kInsideTol * e2_max;
+  std::vector<Corners> corners(triangles.size());
+  for (size_t k = 0; k < triangles.size(); ++k)
+    for (int e = 0; e < 3; ++e) {
+      const RoadNode& n = nodes_[triangles[k].n[e]];
+      corners[k].x[e] = n.x, corners[k].y[e] = n.y;
+    }
+  corners_ = Shared<Corners>(std::move(corners));
+  tris_ = Shared<RoadTriangle>(std::move(triangles));
   build_neighbours();
-  normals_.resize(tris_.size());
+  std::vector<Vec3> normals(tris_.size());
   for (size_t k = 0; k < tris_.size(); ++k) {
     const RoadNode &a = nodes_[tris_[k].n[0]], &b = nodes_[tris_[k].n[1]], &c = nodes_[tris_[k].n[2]];
     const Vec3 ab(b.x - a.x, b.y - a.y, b.z - a.z), ac(c.x - a.x, c.y - a.y, c.z - a.z);
-    normals_[k] = ab.cross(ac).normalized();  // counter-clockwise in plan, so z > 0
+    normals[k] = ab.cross(ac).normalized();  // counter-clockwise in plan, so z > 0
   }
+  normals_ = Shared<Vec3>(std::move(normals));
   build_index();
   if (off_road_surface_ >= 0) build_off_road_field();
 }
@@ -95,13 +103,14 @@ void RoadMesh::build_neighbours() {
       edges[3 * k + e] = {std::min(u, v) << 32 | std::max(u, v), static_cast<std::uint32_t>(3 * k + e)};
     }
   std::sort(edges.begin(), edges.end());
-  neighbours_.assign(3 * tris_.size(), -1);
+  std::vector<std::int32_t> neighbours(3 * tris_.size(), -1);
   for (size_t i = 0; i + 1 < edges.size(); ++i)
     if (edges[i].first == edges[i + 1].first && (i + 2 == edges.size() || edges[i + 2].first != edges[i].first) &&
         (i == 0 || edges[i - 1].first != edges[i].first)) {  // an edge shared by exactly two triangles
-      neighbours_[edges[i].second] = static_cast<std::int32_t>(edges[i + 1].second / 3);
-      neighbours_[edges[i + 1].second] = static_cast<std::int32_t>(edges[i].second / 3);
+      neighbours[edges[i].second] = static_cast<std::int32_t>(edges[i + 1].second / 3);
+      neighbours[edges[i + 1].second] = static_cast<std::int32_t>(edges[i].second / 3);
     }
+  neighbours_ = Shared<std::int32_t>(std::move(neighbours));
 }
 
 void RoadMesh::build_index() {
@@ -166,13 +175,11 @@ void RoadMesh::build_index() {
     broken("elements too long and thin for point location (" + std::to_string(long(pairs)) +
            " pairs of elements share grid cells, limit " + std::to_string(long(max_pairs)) + "; slivers or a fan?)");
   std::partial_sum(count.begin(), count.end(), count.begin());
-  cell_start_ = count;
-  cell_tris_.assign(cell_start_.back(), 0);
-  std::vector<std::uint32_t> fill = cell_start_;
+  std::vector<std::uint32_t> cell_tris(count.back(), 0), fill = count;
   for (size_t k = 0; k < tris_.size(); ++k) {
     const Span& s = spans[k];
     for (int j = s.j0; j <= s.j1; ++j)
-      for (int i = s.i0; i <= s.i1; ++i) cell_tris_[fill[static_cast<size_t>(j) * nx_ + i]++] = k;
+      for (int i = s.i0; i <= s.i1; ++i) cell_tris[fill[static_cast<size_t>(j) * nx_ + i]++] = k;
   }
   // Triangles that cover most of a cell first: a query usually stops at the first or second test.
   std::vector<double> box(4 * tris_.size());
@@ -194,18 +201,21 @@ void RoadMesh::build_index() {
         const double h = std::min(b[3], cy0 + cell_) - std::max(b[2], cy0);
         return std::max(w, 0.0) * std::max(h, 0.0);
       };
-      std::sort(cell_tris_.begin() + cell_start_[c], cell_tris_.begin() + cell_start_[c + 1],
+      std::sort(cell_tris.begin() + count[c], cell_tris.begin() + count[c + 1],
                 [&](std::uint32_t a, std::uint32_t b) {
                   const double oa = overlap(a), ob = overlap(b);
                   return oa != ob ? oa > ob : a < b;
                 });
     }
+  cell_start_ = Shared<std::uint32_t>(std::move(count));
+  cell_tris_ = Shared<std::uint32_t>(std::move(cell_tris));
 }
 
 void RoadMesh::edge_functions(int tri, double x, double y, double w[3]) const {
-  const RoadTriangle& t = tris_[tri];
-  const RoadNode &a = nodes_[t.n[0]], &b = nodes_[t.n[1]], &c = nodes_[t.n[2]];
-  w[0] = edge_fn(b, c, x, y), w[1] = edge_fn(c, a, x, y), w[2] = edge_fn(a, b, x, y);
+  const Corners& k = corners_[tri];
+  w[0] = edge_fn(k.x[1], k.y[1], k.x[2], k.y[2], x, y);
+  w[1] = edge_fn(k.x[2], k.y[2], k.x[0], k.y[0], x, y);
+  w[2] = edge_fn(k.x[0], k.y[0], k.x[1], k.y[1], x, y);
 }
 
 int RoadMesh::find_in_cell(int i, int j, double x, double y, double w[3]) const {
@@ -298,8 +308,8 @@ bool RoadMesh::sample(double x, double y, TerrainSample& out) const {
 // within the mesh's own variation over one cell.
 void RoadMesh::build_off_road_field() {
   const int cx = nx_ + 1, cy = ny_ + 1;
-  corner_z_.assign(static_cast<size_t>(cx) * cy, 0.0f);
-  std::vector<char> known(corner_z_.size(), 0);
+  std::vector<float> corner_z(static_cast<size_t>(cx) * cy, 0.0f);
+  std::vector<char> known(corner_z.size(), 0);
   bool any = false;
   TerrainSample s;
   for (int j = 0; j < cy; ++j)
@@ -308,13 +318,14 @@ void RoadMesh::build_off_road_field() {
       const int tri = locate(origin_.x() + i * cell_, origin_.y() + j * cell_, w);
       if (tri < 0) continue;
       fill(tri, w, s);
-      corner_z_[static_cast<size_t>(j) * cx + i] = static_cast<float>(s.z);
+      corner_z[static_cast<size_t>(j) * cx + i] = static_cast<float>(s.z);
       known[static_cast<size_t>(j) * cx + i] = 1, any = true;
     }
   if (!any) {  // a mesh smaller than one cell: a level plane at its mean height
     double z = 0;
     for (const RoadNode& n : nodes_) z += n.z;
-    std::fill(corner_z_.begin(), corner_z_.end(), static_cast<float>(z / nodes_.size()));
+    std::fill(corner_z.begin(), corner_z.end(), static_cast<float>(z / nodes_.size()));
+    corner_z_ = Shared<float>(std::move(corner_z));
     return;
   }
   // Layer by layer outwards (breadth first): each new corner averages its neighbours of earlier layers.
@@ -344,13 +355,14 @@ void RoadMesh::build_off_road_field() {
           const int ii = i + di, jj = j + dj;
           if (ii < 0 || jj < 0 || ii >= cx || jj >= cy) continue;
           const size_t cc = static_cast<size_t>(jj) * cx + ii;
-          if (known[cc]) sum += corner_z_[cc], ++n;
+          if (known[cc]) sum += corner_z[cc], ++n;
         }
-      corner_z_[c] = static_cast<float>(sum / n);
+      corner_z[c] = static_cast<float>(sum / n);
     }
     for (size_t c : next) known[c] = 1;
     layer.swap(next);
   }
+  corner_z_ = Shared<float>(std::move(corner_z));
 }
 
 void RoadMesh::off_road(double x, double y, TerrainSample& out) const {
@@ -373,10 +385,9 @@ void RoadMesh::off_road(double x, double y, TerrainSample& out) const {
 }
 
 size_t RoadMesh::memory_bytes() const {
-  return nodes_.capacity() * sizeof(RoadNode) + tris_.capacity() * sizeof(RoadTriangle) +
-         normals_.capacity() * sizeof(Vec3) + neighbours_.capacity() * sizeof(std::int32_t) +
-         (cell_start_.capacity() + cell_tris_.capacity()) * sizeof(std::uint32_t) +
-         corner_z_.capacity() * sizeof(float);
+  return nodes_.capacity() * sizeof(RoadNode) + tris_.size() * sizeof(RoadTriangle) +
+         normals_.size() * sizeof(Vec3) + neighbours_.size() * sizeof(std::int32_t) + corners_.size() * sizeof(Corners) +
+         (cell_start_.size() + cell_tris_.size()) * sizeof(std::uint32_t) + corner_z_.size() * sizeof(float);
 }
 
 RoadMesh RoadMesh::with_friction(const SurfaceTable& surfaces, SurfaceFriction off_road) const {

@@ -40,6 +40,10 @@ enum class BrakeLines { as_case, lumped, distributed };
 // Throws InputError naming the file and pointer.
 Model load_case(const CaseSource& source, const std::vector<CaseValue>& values = {},
                 BrakeLines lines = BrakeLines::as_case);
+// The same without settling the vehicles on the road: simulate() settles them (vehicle_init) and throws
+// std::runtime_error where that fails, instead of this throwing InputError. For a study's samples, each run at
+// once: load_case's check would settle every vehicle a second time (a quarter of a 5 s sample's CPU time).
+Model load_case_unsettled(const CaseSource& source, const std::vector<CaseValue>& values, BrakeLines lines);
 
 // read_case + load_case without values.
 Model load_case(const std::string& path, const CaseOptions& options);

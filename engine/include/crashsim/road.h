@@ -88,7 +88,7 @@ class RoadMesh : public Terrain {
   int locate(double x, double y) const;  // triangle index containing (x, y), -1 outside
 
   const std::vector<RoadNode>& nodes() const { return nodes_; }
-  const std::vector<RoadTriangle>& triangles() const { return tris_; }
+  const std::vector<RoadTriangle>& triangles() const { return tris_.vector(); }
   const std::vector<std::string>& surface_names() const { return surface_names_; }
   const std::vector<RoadMarking>& markings() const { return markings_; }
   const std::vector<std::vector<Vec2>>& bump_outlines() const { return bump_outlines_; }
@@ -97,21 +97,47 @@ class RoadMesh : public Terrain {
   Vec2 bbox_min() const { return bbox_min_; }
   Vec2 bbox_max() const { return bbox_max_; }
   size_t element_count() const { return tris_.size(); }
-  size_t memory_bytes() const;  // nodes, triangles, normals, neighbours, cell index and off-road field
+  size_t memory_bytes() const;  // nodes, triangles, corners, normals, neighbours, cell index, off-road field
   double cell_size_m() const { return cell_; }
   int off_road_surface() const { return off_road_surface_; }  // -1: no ground outside the mesh
   // Throws InputError when two footprints overlap (imported meshes; generated ones are correct by construction).
   void check_no_overlap() const;
   // The same mesh with every node's friction from `surfaces` by its surface id and the given off-road
   // friction: what build_road gives for the same geometry and that table (studies that vary friction only).
-  // Throws InputError when the table's names are not the mesh's surface names.
+  // Throws InputError when the table's names are not the mesh's surface names. Only the nodes are copied: the
+  // triangles, normals, neighbours, cell index and off-road field are shared with this mesh (immutable).
   RoadMesh with_friction(const SurfaceTable& surfaces, SurfaceFriction off_road) const;
 
  private:
+  // An immutable array that copies of the mesh share; indexing costs what a vector's does.
+  template <class T>
+  class Shared {
+   public:
+    Shared() : Shared(std::vector<T>()) {}
+    explicit Shared(std::vector<T> v)
+        : v_(std::make_shared<const std::vector<T>>(std::move(v))), p_(v_->data()), n_(v_->size()) {}
+    const T& operator[](size_t i) const { return p_[i]; }
+    size_t size() const { return n_; }
+    bool empty() const { return n_ == 0; }
+    const T* begin() const { return p_; }
+    const T* end() const { return p_ + n_; }
+    const std::vector<T>& vector() const { return *v_; }
+
+   private:
+    std::shared_ptr<const std::vector<T>> v_;
+    const T* p_;
+    size_t n_;
+  };
+
+  // A triangle's nodes' plan coordinates in its order: the edge functions of a point query read one block
+  // instead of three nodes through the triangle's indices.
+  struct Corners { double x[3], y[3]; };
+
   std::vector<RoadNode> nodes_;
-  std::vector<RoadTriangle> tris_;
-  std::vector<Vec3> normals_;              // per triangle, unit, z > 0
-  std::vector<std::int32_t> neighbours_;   // 3 per triangle: across the edge opposite node e; -1 none
+  Shared<RoadTriangle> tris_;
+  Shared<Corners> corners_;
+  Shared<Vec3> normals_;              // per triangle, unit, z > 0
+  Shared<std::int32_t> neighbours_;   // 3 per triangle: across the edge opposite node e; -1 none
   std::vector<std::string> surface_names_;
   std::vector<RoadMarking> markings_;
   std::vector<std::vector<Vec2>> bump_outlines_;
@@ -122,8 +148,8 @@ class RoadMesh : public Terrain {
   Vec2 origin_{0, 0};
   double cell_ = 1.0, inv_cell_ = 1.0;
   int nx_ = 0, ny_ = 0;
-  std::vector<std::uint32_t> cell_start_, cell_tris_;
-  std::vector<float> corner_z_;  // (nx+1)*(ny+1) heights for the off-road continuation, empty without one
+  Shared<std::uint32_t> cell_start_, cell_tris_;
+  Shared<float> corner_z_;  // (nx+1)*(ny+1) heights for the off-road continuation, empty without one
 
   void build_index();
   void build_neighbours();
