@@ -435,6 +435,31 @@ TEST_CASE("samples that vary only friction reuse the road's geometry and get the
   CHECK(a.front().mu_long_slide == 0.65f);
   CHECK(*stop_distance_m(simulate(reused).vehicles[0].totals) == *stop_distance_m(simulate(fresh).vehicles[0].totals));
   CHECK(load_case(*src).road->nodes().front().mu_long_slide == 0.7f);  // the unmodified case keeps its own
+  // Friction-only samples share the geometry (one triangle array), each with nodes of its own.
+  const Model other = load_case(*src, {{"/surfaces/skid/mu_long_slide", 0.6}});
+  CHECK(&other.road->triangles() == &reused.road->triangles());
+  CHECK(&other.road->nodes() != &reused.road->nodes());
+  CHECK(other.road->nodes().front().mu_long_slide == 0.6f);
+}
+
+TEST_CASE("a study's samples read each asset file once per source and settle their vehicle once, in the run") {
+  const std::string dir = scratch_dir("uncertainty_assets");
+  std::filesystem::copy(source_path("assets"), dir + "/assets", std::filesystem::copy_options::recursive);
+  const auto src = read_case(source_path(kSkid), CaseOptions{dir + "/assets"});
+  const std::vector<CaseValue> mu = {{"/surfaces/skid/mu_long_slide", 0.65}};
+  const Model first = load_case(*src, mu);
+  // The presets and the surface library change on disk: the source's compiles keep what they read first.
+  write_text(dir + "/assets/vehicles/compact_car.json", "{");
+  write_text(dir + "/assets/surfaces.json", "{");
+  const Model again = load_case_unsettled(*src, mu, BrakeLines::as_case);
+  CHECK(again.vehicles[0].params().total_mass_kg() == first.vehicles[0].params().total_mass_kg());
+  // A new source reads them afresh.
+  CHECK_THROWS_AS(load_case(*read_case(source_path(kSkid), CaseOptions{dir + "/assets"})), InputError);
+  // Unsettled, the run settles the vehicle itself: the same run to the bit.
+  const Results a = simulate(first), b = simulate(again);
+  CHECK(*stop_distance_m(a.vehicles[0].totals) == *stop_distance_m(b.vehicles[0].totals));
+  CHECK(a.vehicles[0].samples.back().x_m == b.vehicles[0].samples.back().x_m);
+  CHECK(a.vehicles[0].samples.front().z_m == b.vehicles[0].samples.front().z_m);
 }
 
 TEST_CASE("sweeps run lumped brake lines unless the study asks for distributed ones, which give the single run's") {
