@@ -308,17 +308,27 @@ TEST_CASE("a body contour of 33 points is refused by the parser with its pointer
   CHECK(msg.find("3 to 32 items") != std::string::npos);
 }
 
-TEST_CASE("a vehicle that cannot settle at the start is bad input, before any output directory") {
-  const std::string dir = scratch_dir("hostile-settle");
+TEST_CASE("a step too coarse for the vehicle's stiffest mode is bad input, before any output directory; within the "
+          "stated limit the same vehicle runs") {
+  const std::string dir = scratch_dir("hostile-stiff");
   ordered_json j = default_case();
-  j["vehicle"]["front_damper_Ns_per_m"] = 1e5;
+  j["vehicle"]["front_damper_Ns_per_m"] = 1e5;  // c / I of the rear axle's roll: 2 800 s^-1
   j["vehicle"]["rear_damper_Ns_per_m"] = 1e5;
   const auto r = run_crashsim("run " + write_case(j, dir) + " -o " + dir + "/out --no-images");
   CAPTURE(r.out);
   CHECK(r.exit_code == 2);
   CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
-  CHECK(r.out.find("/initial: expected the vehicle to settle on the road at its start") != std::string::npos);
+  CHECK(r.out.find("/simulation/dt_s: expected at most ") != std::string::npos);
+  CHECK(r.out.find("vehicle A's rear axle roll") != std::string::npos);
   CHECK(!fs::exists(dir + "/out"));
+  const double limit = std::stod(r.out.substr(r.out.find("at most ") + 8));
+  CHECK(limit == doctest::Approx(2.5 * 18.0 / (2 * 1e5 * 0.715 * 0.715)).epsilon(0.05));  // 2.5 I / (c h^2), overdamped
+  j["simulation"]["dt_s"] = 0.95 * limit;
+  const auto ok = run_crashsim("run " + write_case(j, dir) + " -o " + dir + "/ok --no-images");
+  CAPTURE(ok.out);
+  REQUIRE(ok.exit_code == 0);
+  const ordered_json s = ordered_json::parse(read_file_bytes(dir + "/ok/summary.json"));
+  CHECK(s["sim"]["end_reason"] == "rest");
 }
 
 TEST_CASE("-o naming a file, a path under a file, /proc, /dev/null or a 5000-character path: exit 2 up front") {

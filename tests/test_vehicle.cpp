@@ -99,6 +99,28 @@ TEST_CASE("1 static equilibrium on flat ground: loads sum to m g and split by th
   CHECK(sim.out.position.z() == doctest::Approx(p.cg_height_m).epsilon(1e-4));
 }
 
+TEST_CASE("1b static equilibrium at rest on a grade with crossfall: the settled pose holds still") {
+  Plane slope;  // 4 % up the heading, 2.5 % crossfall, the car turned 30 deg off the grade's direction
+  slope.gx = 0.04, slope.gy = 0.025;
+  VehicleStart st;
+  st.heading_rad = 30 * kDeg;
+  Sim sim(slope, st);
+  const VehicleParams& p = sim.p;
+  // The tyres carry the weight's normal component and hold its tangential one (docs/vehicle.md, settling).
+  const Vec3 n = Vec3(-slope.gx, -slope.gy, 1).normalized();
+  double fz = 0;
+  for (const auto& w : sim.out.wheels) fz += w.fz_N;
+  CHECK(fz == doctest::Approx(p.total_mass_kg() * kGravity * n.z()).epsilon(1e-3));
+  sim.in.brake_torque_capacity_Nm.fill(3000);  // the brakes held, as a parked car's
+  const Vec3 p0 = sim.out.position;
+  const double roll0 = sim.out.roll_rad, pitch0 = sim.out.pitch_rad;
+  sim.run(1.0);
+  // Newton's settling: 1e-11 m and rad; the damped relaxation it replaced left 2.3e-5 m and 3.5e-5 rad of pitch.
+  CHECK((sim.out.position - p0).norm() < 1e-9);
+  CHECK(std::abs(sim.out.roll_rad - roll0) < 1e-9);
+  CHECK(std::abs(sim.out.pitch_rad - pitch0) < 1e-9);
+}
+
 namespace {
 // Time between the first and last upward zero crossing of f(t) - f_end_mean, over n periods.
 struct Crossings {

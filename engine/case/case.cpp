@@ -121,7 +121,21 @@ void build_road_of(Model& m, const CaseSource& src, RoadReuse reuse) {
   }
 }
 
-// The cars are settled on the road at t = 0; where that fails (a damper so stiff the settling cannot converge, a
+// The step must keep the explicit integration stable on every vehicle's fastest mode: past that bound a run
+// blows up within a few steps.
+void check_stable_steps(const Model& m) {
+  for (size_t k = 0; k < m.vehicles.size(); ++k) {
+    const StepLimit limit = stable_step(m.vehicles[k].vehicle_model);
+    if (m.sim.dt_s <= limit.dt_s) continue;
+    char msg[300];
+    std::snprintf(msg, sizeof msg, "expected at most %.3g s, the stability limit of the explicit integration on "
+                  "vehicle %s's %s (its springs, dampers or tyres are too stiff for this step; got %.3g s)",
+                  limit.dt_s, m.vehicles[k].name.c_str(), limit.mode, m.sim.dt_s);
+    fail(m.case_path, "/simulation/dt_s", msg);
+  }
+}
+
+// The cars are settled on the road at t = 0; where that fails (no ground under a wheel, no equilibrium found: a
 // road at 1e30 m), `validate` must say so, not the run after it has made its output directory.
 void check_settles(const Model& m, bool list_form) {
   for (size_t k = 0; k < m.vehicles.size(); ++k) {
@@ -133,7 +147,7 @@ void check_settles(const Model& m, bool list_form) {
     } catch (const std::runtime_error& e) {
       fail(m.case_path, (list_form ? "/vehicles/" + std::to_string(k) : std::string()) + "/initial",
            std::string("expected the vehicle to settle on the road at its start; the static settling failed (") +
-               e.what() + "): a spring or damper too stiff for it, or no road surface within reach of the wheels?");
+               e.what() + "): no road surface within reach of the wheels?");
     }
   }
 }
@@ -239,6 +253,7 @@ Model compile(Json j, const CaseSource& src, RoadReuse reuse, bool settle) {
   m.pair_collision = compile_pairs(m.collision, static_cast<int>(m.vehicles.size()));
   build_road_of(m, src, reuse);
   check_vehicle_starts(m, list_form);
+  check_stable_steps(m);
   if (settle) check_settles(m, list_form);
   return m;
 }

@@ -10,6 +10,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <Eigen/LU>
+
 #include "crashsim/vehicle.h"
 #include "vehicle/envelope.h"
 #include "vehicle/sincos.h"
@@ -767,25 +769,95 @@ void preload_tyres(const Ctx& c, const Eval& ev, StateVector& x) {
   }
 }
 
-// Settles the vertical degrees of freedom by damped relaxation (semi-implicit Euler on the vertical motion only,
-// horizontal motion and spin held).
-void settle(const Ctx& c, bool at_rest, StateVector& x, Eval& ev) {
-  const auto coordinates = [](StateVector& v) { return v.segment<vs::kQ>(0); };
-  const auto speeds = [](StateVector& v) { return v.segment<vs::kQ>(vs::kU); };
-  const Rates q = state_view(x);
-  StateVector dx;
-  const double h = 5e-4, keep = std::exp(-16.0 * h);  // damping near critical for the body modes
-  for (int it = 0; it < 4000; ++it) {
-    if (derivative(c, x, dx, ev) != StepStatus::ok) no_ground_at_init(ev.bad_wheel);
-    if (at_rest && it % 200 == 0) preload_tyres(c, ev, x);
-    speeds(x) = (speeds(x) + h * speeds(dx)) * keep;
-    q.body.vx = q.body.vy = q.body.wz = 0;
-    for (int w = 0; w < kWheels; ++w) q.wheel[w].node_rate = 0;
-    if (derivative(c, x, dx, ev) != StepStatus::ok) no_ground_at_init(ev.bad_wheel);
-    coordinates(x) += h * coordinates(dx);
-    for (int w = 0; w < kWheels; ++w) q.wheel[w].node_z = ev.w[w].ground.z;
+// The static equilibrium of the vertical coordinates (body height, roll and pitch; axle heights and rolls) with the
+// horizontal motion and the spin held: Newton's method on their accelerations at rest, the Jacobian by forward
+// differences, each step halved until the residual falls (the contact and end-stop forces are only piecewise
+// smooth). The wheel nodes stay on the ground. Converges in a few iterations; a pose that is already in
+// equilibrium (a flat road) costs one evaluation.
+class StaticSettle {
+ public:
+  StaticSettle(const Ctx& c, Eval& ev) : c_(c), ev_(ev) {}
+
+  void solve(StateVector& x) {
+    constexpr int kMaxIterations = 50, kMaxHalvings = 30;
+    double r_norm = residual(x, r_);
+    for (int it = 0; it < kMaxIterations && r_norm > kStillAccel; ++it) {
+      const Coordinates step = -jacobian(x).partialPivLu().solve(r_);
+      double scale = 1;
+      for (int h = 0; h < kMaxHalvings; ++h, scale *= 0.5) {
+        StateVector trial = x;
+        add(trial, scale * step);
+        Coordinates r;
+        const double n = residual(trial, r);
+        if (n < r_norm) {
+          x = trial, r_ = r, r_norm = n;
+          break;
+        }
+      }
+      if (scale * step.cwiseAbs().maxCoeff() < kStillStep) break;  // at the floor of round-off
+    }
+    if (!(r_norm <= kStillAccel)) {
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "vehicle_init: no static equilibrium at the start (vertical acceleration %.3g "
+                    "left); check the start pose and the suspension", r_norm);
+      throw std::runtime_error(msg);
+    }
+    residual(x, r_);  // leaves the evaluation (loads, grounds) at the solution
   }
-  speeds(x).setZero();
+
+ private:
+  static constexpr int kN = 7;
+  static constexpr std::array<int, kN> kRows = {vs::kZ, vs::kRoll, vs::kPitch, vs::kAxleZ[0], vs::kAxleRoll[0],
+                                                vs::kAxleZ[1], vs::kAxleRoll[1]};
+  // A residual of 1e-8 m/s^2 leaves the pose within about 1e-9 m of equilibrium (the body modes' omega^2 are
+  // 10-100 s^-2); steps below 1e-13 are round-off.
+  static constexpr double kStillAccel = 1e-8, kStillStep = 1e-13, kDifference = 1e-7;
+  using Coordinates = Eigen::Matrix<double, kN, 1>;
+
+  static void add(StateVector& x, const Coordinates& d) {
+    for (int i = 0; i < kN; ++i) x[kRows[i]] += d[i];
+  }
+  // Accelerations of the vertical coordinates at rest; leaves the wheel nodes on the ground found.
+  double residual(StateVector& x, Coordinates& r) {
+    if (derivative(c_, x, dx_, ev_) != StepStatus::ok) no_ground_at_init(ev_.bad_wheel);
+    const Rates q = state_view(x);
+    for (int w = 0; w < kWheels; ++w) q.wheel[w].node_z = ev_.w[w].ground.z;
+    for (int i = 0; i < kN; ++i) r[i] = dx_[vs::kU + kRows[i]];
+    return r.cwiseAbs().maxCoeff();
+  }
+  Eigen::Matrix<double, kN, kN> jacobian(const StateVector& x) {
+    Eigen::Matrix<double, kN, kN> J;
+    for (int j = 0; j < kN; ++j) {
+      StateVector xp = x;
+      xp[kRows[j]] += kDifference;
+      Coordinates rp;
+      residual(xp, rp);
+      J.col(j) = (rp - r_) / kDifference;
+    }
+    return J;
+  }
+
+  const Ctx& c_;
+  Eval& ev_;
+  StateVector dx_;
+  Coordinates r_;
+};
+
+// Settles the vehicle at its start pose. At rest the tyres are preloaded for the slope and the pose settled again
+// until the preload no longer moves (it changes the pitch moment a little, which changes the loads it uses).
+void settle(const Ctx& c, bool at_rest, StateVector& x, Eval& ev) {
+  constexpr int kMaxPreloads = 20;
+  constexpr double kStillDeflection = 1e-12;  // m
+  const auto deflections = [](StateVector& v) { return v.segment<2 * kWheels>(vs::kDeflLong); };
+  StaticSettle equilibrium(c, ev);
+  x.segment<vs::kQ>(vs::kU).setZero();
+  equilibrium.solve(x);
+  for (int i = 0; at_rest && i < kMaxPreloads; ++i) {
+    const auto before = deflections(x).eval();
+    preload_tyres(c, ev, x);
+    if ((deflections(x) - before).cwiseAbs().maxCoeff() < kStillDeflection) break;
+    equilibrium.solve(x);
+  }
 }
 
 // Start motion: along the road under the CG, wheels rolling freely at their contact speed.
@@ -812,6 +884,30 @@ void start_motion(const Ctx& c, const VehicleStart& start, Eval& ev, VehicleStat
 
 VehicleModel compile_vehicle(const VehicleParams& p, double gravity_mps2) {
   return VehicleModel{p, derive(p, gravity_mps2)};
+}
+
+StepLimit stable_step(const VehicleModel& m) {
+  const VehicleParams& p = m.params;
+  // |lambda dt| 10 % inside RK4's 2.78 on the negative real axis: the axle's motion relative to the body has a
+  // reduced mass 4-5 % below its own (a car with 1e5 N s/m dampers ran at 0.92 of 2.78 and rolled over at 0.97).
+  constexpr double kRk4Bound = 2.5;
+  StepLimit limit{1e300, ""};
+  // The fastest root of mass s^2 + damping s + stiffness = 0.
+  const auto mode = [&](const char* name, double mass, double damping, double stiffness) {
+    const double disc = damping * damping - 4 * mass * stiffness;
+    const double rate = disc >= 0 ? (damping + std::sqrt(disc)) / (2 * mass) : std::sqrt(stiffness / mass);
+    if (kRk4Bound / rate < limit.dt_s) limit = {kRk4Bound / rate, name};
+  };
+  static constexpr const char* kHeave[2] = {"front axle heave", "rear axle heave"};
+  static constexpr const char* kRoll[2] = {"front axle roll", "rear axle roll"};
+  for (int k = 0; k < 2; ++k) {
+    const double c = 2 * (p.damper_Ns_per_m[k] + p.tyre_damping_Ns_per_m);
+    const double s = 2 * (p.spring_N_per_m[k] + p.tyre_stiffness_N_per_m);
+    const double h2 = m.derived.half_track[k] * m.derived.half_track[k];
+    mode(kHeave[k], p.axle_mass_kg[k], c, s);
+    mode(kRoll[k], p.axle_roll_inertia_kgm2[k], c * h2, s * h2 + p.antiroll_Nm_per_rad[k]);
+  }
+  return limit;
 }
 
 std::array<double, 2> ackermann_angles(const VehicleParams& p, double steering_wheel_rad) {

@@ -243,6 +243,16 @@ struct VehicleModel {
 };
 VehicleModel compile_vehicle(const VehicleParams&, double gravity_mps2 = kGravity);
 
+// The largest step at which the explicit Runge-Kutta integration (classic RK4, stable to |lambda dt| = 2.78 on the
+// real axis and 2.83 on the imaginary; taken with a 10 % margin) stays stable on the vehicle's fastest linear
+// mode: an axle's heave or roll on its springs, dampers and tyres. The body's modes are far slower. A wheel node's own mode acts only while the
+// wheel is off the ground; a step too coarse for it is caught as a divergence in the run.
+struct StepLimit {
+  double dt_s = 0;
+  const char* mode = "";
+};
+StepLimit stable_step(const VehicleModel&);
+
 // Places the vehicle at the start pose on the terrain in static equilibrium (settled springs, wheel
 // nodes on the ground, wheels rolling at the start speed). At rest, the tyres are preloaded to hold
 // the vehicle on a slope. Resets the scratch. Throws std::runtime_error when the terrain has no ground under a
