@@ -331,6 +331,19 @@ TEST_CASE("a step too coarse for the vehicle's stiffest mode is bad input, befor
   CHECK(s["sim"]["end_reason"] == "rest");
 }
 
+TEST_CASE("a step longer than the ABS control period is bad input; without ABS the same step runs") {
+  const std::string dir = scratch_dir("hostile-abs-step");
+  ordered_json j = default_case();
+  j["simulation"]["dt_s"] = 0.005;  // the stop from 60 km/h came out 38 % long with the speeds held over ticks
+  const std::string msg = error_of(j, "abs-step");
+  check_one_line(msg, "/simulation/dt_s");
+  CHECK(msg.find("expected at most 0.002 s (got 0.005 s), the control period of vehicle A's ABS") != std::string::npos);
+  j["brakes"]["abs"] = false;
+  const auto ok = run_crashsim("run " + write_case(j, dir) + " -o " + dir + "/ok --no-images");
+  CAPTURE(ok.out);
+  CHECK(ok.exit_code == 0);
+}
+
 TEST_CASE("-o naming a file, a path under a file, /proc, /dev/null or a 5000-character path: exit 2 up front") {
   const std::string dir = scratch_dir("hostile-out");
   const std::string c = write_case(short_case(), dir);

@@ -121,17 +121,25 @@ void build_road_of(Model& m, const CaseSource& src, RoadReuse reuse) {
   }
 }
 
-// The step must keep the explicit integration stable on every vehicle's fastest mode: past that bound a run
-// blows up within a few steps.
-void check_stable_steps(const Model& m) {
-  for (size_t k = 0; k < m.vehicles.size(); ++k) {
-    const StepLimit limit = stable_step(m.vehicles[k].vehicle_model);
-    if (m.sim.dt_s <= limit.dt_s) continue;
+// The step must keep the explicit integration stable on every vehicle's fastest mode (past that bound a run blows
+// up within a few steps), and must not exceed an ABS's control period: the controller reads the wheel speeds once
+// per step, so a longer step holds them over several ticks (the default case's stop from 60 km/h came out 38 %
+// long at 5 ms).
+void check_steps(const Model& m) {
+  const auto refuse = [&m](const char* what, double limit_s, const WorldVehicle& w, const char* why) {
     char msg[300];
-    std::snprintf(msg, sizeof msg, "expected at most %.3g s, the stability limit of the explicit integration on "
-                  "vehicle %s's %s (its springs, dampers or tyres are too stiff for this step; got %.3g s)",
-                  limit.dt_s, m.vehicles[k].name.c_str(), limit.mode, m.sim.dt_s);
+    std::snprintf(msg, sizeof msg, "expected at most %.3g s (got %.3g s), %s vehicle %s's %s", limit_s, m.sim.dt_s,
+                  what, w.name.c_str(), why);
     fail(m.case_path, "/simulation/dt_s", msg);
+  };
+  for (const WorldVehicle& w : m.vehicles) {
+    const StepLimit limit = stable_step(w.vehicle_model);
+    if (m.sim.dt_s > limit.dt_s)
+      refuse("the stability limit of the explicit integration on", limit.dt_s, w,
+             (std::string(limit.mode) + ": its springs, dampers or tyres are too stiff for this step").c_str());
+    const AbsParams& abs = w.brakes->abs;
+    if (abs.enabled && m.sim.dt_s > abs.control_period_s * (1 + 1e-9))
+      refuse("the control period of", abs.control_period_s, w, "ABS: it reads the wheel speeds once per step");
   }
 }
 
@@ -253,7 +261,7 @@ Model compile(Json j, const CaseSource& src, RoadReuse reuse, bool settle) {
   m.pair_collision = compile_pairs(m.collision, static_cast<int>(m.vehicles.size()));
   build_road_of(m, src, reuse);
   check_vehicle_starts(m, list_form);
-  check_stable_steps(m);
+  check_steps(m);
   if (settle) check_settles(m, list_form);
   return m;
 }
