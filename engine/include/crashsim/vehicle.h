@@ -245,8 +245,8 @@ VehicleModel compile_vehicle(const VehicleParams&, double gravity_mps2 = kGravit
 
 // The largest step at which the explicit Runge-Kutta integration (classic RK4, stable to |lambda dt| = 2.78 on the
 // real axis and 2.83 on the imaginary; taken with a 10 % margin) stays stable on the vehicle's fastest linear
-// mode: an axle's heave or roll on its springs, dampers and tyres. The body's modes are far slower. A wheel node's own mode acts only while the
-// wheel is off the ground; a step too coarse for it is caught as a divergence in the run.
+// mode: an axle's heave or roll on its springs, dampers and tyres. The body's modes are far slower. A wheel
+// node's own mode acts only while the wheel is off the ground; a step too coarse for it ends the run as diverged.
 struct StepLimit {
   double dt_s = 0;
   const char* mode = "";
