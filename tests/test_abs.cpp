@@ -62,6 +62,35 @@ TEST_CASE("a release needs both the slip threshold and the minimum speed differe
   }
 }
 
+TEST_CASE("+A: a held wheel back at the reference that still accelerates hard is reapplied at once") {
+  AbsParams a;  // +a 10, +A 20 m/s^2, +A only below slip 0.02
+  const double R = 0.3, v_ref = 20.0, dt = a.control_period_s;
+  // After a release, holding: (acceleration, slip) -> phase after one tick.
+  struct Case { double accel, slip; int phase; };
+  for (const Case c : {Case{30.0, 0.01, kAbsApply},   // under-braked: build up at once
+                       Case{15.0, 0.01, kAbsHold},    // between +a and +A: keep holding
+                       Case{30.0, 0.05, kAbsHold},    // still recovering: its acceleration is the spin-up
+                       Case{5.0, 0.05, kAbsApply}}) {  // below +a: the ordinary reapply
+    CAPTURE(c.accel);
+    CAPTURE(c.slip);
+    AbsChannel ch;
+    ch.phase = kAbsHold;
+    ch.cycles = 1;
+    const double omega = (1.0 - c.slip) * v_ref / R;
+    ch.omega_prev = omega - c.accel * dt / R;
+    abs_tick(a, ch, v_ref, omega, R, dt);
+    CHECK(ch.phase == c.phase);
+  }
+  a.accel_high_threshold_mps2 = 0.0;  // off: the cycle without +A holds through the spin-up
+  AbsChannel ch;
+  ch.phase = kAbsHold;
+  ch.cycles = 1;
+  const double omega = 0.99 * v_ref / R;
+  ch.omega_prev = omega - 30.0 * dt / R;
+  abs_tick(a, ch, v_ref, omega, R, dt);
+  CHECK(ch.phase == kAbsHold);
+}
+
 TEST_CASE("validation 7: ABS stops from 100 km/h near the ideal distance without locking") {
   const Rig rig;
   for (const char* name : {"dry_asphalt", "wet_asphalt", "ice"}) {
@@ -77,9 +106,7 @@ TEST_CASE("validation 7: ABS stops from 100 km/h near the ideal distance without
       CHECK(r.max_slip_above_10kmh < 0.9);  // never locked while faster than 10 km/h
       CHECK(r.mean_slip_control >= 0.05);
       CHECK(r.mean_slip_control <= 0.3);
-      // Ice with lumped lines sits on the lower bound (4.01 with the old tick phase, 3.96 with ticks at k P):
-      // the should_fail test below holds it until the low-mu cycle rate is fixed in the controller.
-      if (std::string(name) != "ice" || std::string(opts) != R"({"lines": "lumped"})") CHECK(r.cycles_per_s >= 4.0);
+      CHECK(r.cycles_per_s >= 4.0);
       CHECK(r.cycles_per_s <= 15.0);
       CHECK(r.distance_m == doctest::Approx(ideal).epsilon(0.10));
       CHECK(r.distance_m < locked.distance_m);
@@ -91,11 +118,10 @@ TEST_CASE("validation 7: ABS stops from 100 km/h near the ideal distance without
   }
 }
 
-// Known gap (issue 15 item 3, open): on ice the rig cycles at the bottom of the published 5-12 per second (BMW
-// ASC5 description: "approx. 5 to 12 control cycles per second depending on the road surface"): 4.43 with
-// distributed lines, 3.96 with lumped ones once the controller ticks at t = k P (4.01 with the old phase).
-// should_fail: the suite flags the day it passes, and the exception in validation 7 must go with this marker.
-TEST_CASE("validation 7 on ice with lumped lines: at least 4 releases per second" * doctest::should_fail()) {
+// Issue 15 item 3: on ice the rig cycled at the bottom of the published 5-12 per second (BMW ASC5 description:
+// "approx. 5 to 12 control cycles per second depending on the road surface"), 3.96 with lumped lines; with the
+// second acceleration threshold +A (docs/brakes.md section 5) 4.49 (5.15 with distributed lines).
+TEST_CASE("validation 7 on ice with lumped lines: at least 4 releases per second") {
   const Rig rig;
   const TyreRoad sf = surface("ice");
   const RigResult r = rig.run(preset("mid_sedan", R"({"lines": "lumped"})"),
@@ -222,7 +248,7 @@ TEST_CASE("yaw-moment build-up delay: the high-mu front wheel waits until the ma
   CHECK(valve[kFR] == kAbsApply);
 }
 
-TEST_CASE("abs_control split-mu keys: units converted, defaults on, ranges checked") {
+TEST_CASE("abs_control split-mu and +A keys: units converted, defaults on, ranges checked") {
   auto j = read_json(source_path("tests/data/full_vehicle_stop.json"));
   const std::string path = scratch_dir("abs_keys") + "/case.json";
   const auto load = [&](const nlohmann::ordered_json& abs_control) {
@@ -242,5 +268,14 @@ TEST_CASE("abs_control split-mu keys: units converted, defaults on, ranges check
                        doctest::Contains("/brakes/abs_control/yaw_moment_rate_bar_per_s: expected a number in [1, 10000]"),
                        InputError);
   CHECK_THROWS_WITH_AS(load({{"rear_selectlow", true}}), doctest::Contains("did you mean \"rear_select_low\""),
+                       InputError);
+  // The second acceleration threshold (+A): on by default, 0 turns it off.
+  CHECK(d.accel_high_threshold_mps2 == doctest::Approx(20.0));
+  CHECK(d.accel_high_max_slip == doctest::Approx(0.02));
+  const AbsParams off = load({{"accel_high_threshold_mps2", 0}, {"accel_high_max_slip", 0.05}});
+  CHECK(off.accel_high_threshold_mps2 == 0.0);
+  CHECK(off.accel_high_max_slip == doctest::Approx(0.05));
+  CHECK_THROWS_WITH_AS(load({{"accel_high_max_slip", 0.6}}),
+                       doctest::Contains("/brakes/abs_control/accel_high_max_slip: expected a number in [0, 0.5]"),
                        InputError);
 }

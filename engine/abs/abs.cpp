@@ -30,6 +30,11 @@ void abs_tick(const AbsParams& a, AbsChannel& ch, double v_ref, double omega, do
   // At low speed the wheel-speed slip is dominated by the tread's deflection rate (slip = u'/V + u/sigma), not
   // by the force-making slip: a minimum speed difference keeps that ringing from triggering releases.
   const bool slipping = s > a.slip_release && v_ref - omega * radius > a.release_min_dv_mps;
+  // +A: a wheel still accelerating hard once back at the reference speed is under-braked (after a release it
+  // would otherwise hold through its whole spin-up, 100-130 ms on the lightly loaded rear, issue 15). Only there:
+  // a wheel judged against a reference dragged down by four slipping wheels would be reapplied while slipping.
+  const bool under_braked =
+      a.accel_high_threshold_mps2 > 0.0 && acc > a.accel_high_threshold_mps2 && s < a.accel_high_max_slip;
   auto go = [&ch](int phase) {
     if (phase == kAbsRelease && ch.phase != kAbsRelease) ++ch.cycles, ++ch.releases;
     ch.phase = phase;
@@ -42,7 +47,7 @@ void abs_tick(const AbsParams& a, AbsChannel& ch, double v_ref, double omega, do
       break;
     case kAbsHold:  // either the wheel recovers (reapply) or keeps slipping (release)
       if (slipping && acc < a.accel_threshold_mps2) go(kAbsRelease);
-      else if (acc > -a.decel_threshold_mps2 && acc < a.accel_threshold_mps2) go(kAbsApply);
+      else if (under_braked || (acc > -a.decel_threshold_mps2 && acc < a.accel_threshold_mps2)) go(kAbsApply);
       break;
     default:  // release until the wheel spins back up
       if (acc > a.accel_threshold_mps2 || s < a.slip_reapply) go(kAbsHold);
