@@ -62,33 +62,33 @@ TEST_CASE("a release needs both the slip threshold and the minimum speed differe
   }
 }
 
-TEST_CASE("+A: a held wheel back at the reference that still accelerates hard is reapplied at once") {
-  AbsParams a;  // +a 10, +A 20 m/s^2, +A only below slip 0.02
+namespace {
+// One controller tick of a channel in `phase` (after a first release) with the wheel at `slip` accelerating at
+// `accel`; the phase it goes to.
+int phase_after(const AbsParams& a, int phase, double accel, double slip) {
   const double R = 0.3, v_ref = 20.0, dt = a.control_period_s;
-  // After a release, holding: (acceleration, slip) -> phase after one tick.
-  struct Case { double accel, slip; int phase; };
-  for (const Case c : {Case{30.0, 0.01, kAbsApply},   // under-braked: build up at once
-                       Case{15.0, 0.01, kAbsHold},    // between +a and +A: keep holding
-                       Case{30.0, 0.05, kAbsHold},    // still recovering: its acceleration is the spin-up
-                       Case{5.0, 0.05, kAbsApply}}) {  // below +a: the ordinary reapply
-    CAPTURE(c.accel);
-    CAPTURE(c.slip);
-    AbsChannel ch;
-    ch.phase = kAbsHold;
-    ch.cycles = 1;
-    const double omega = (1.0 - c.slip) * v_ref / R;
-    ch.omega_prev = omega - c.accel * dt / R;
-    abs_tick(a, ch, v_ref, omega, R, dt);
-    CHECK(ch.phase == c.phase);
-  }
-  a.accel_high_threshold_mps2 = 0.0;  // off: the cycle without +A holds through the spin-up
   AbsChannel ch;
-  ch.phase = kAbsHold;
+  ch.phase = phase;
   ch.cycles = 1;
-  const double omega = 0.99 * v_ref / R;
-  ch.omega_prev = omega - 30.0 * dt / R;
+  const double omega = (1.0 - slip) * v_ref / R;
+  ch.omega_prev = omega - accel * dt / R;
   abs_tick(a, ch, v_ref, omega, R, dt);
-  CHECK(ch.phase == kAbsHold);
+  return ch.phase;
+}
+}  // namespace
+
+TEST_CASE("the release ends once the wheel stops decelerating; +A reapplies a recovered wheel that still speeds up") {
+  AbsParams a;  // release end -1 m/s^2, +a 10, +A 16 m/s^2, +A only below slip 0.01
+  // Release at slip 0.2 (above slip_reapply): held once the wheel no longer decelerates.
+  CHECK(phase_after(a, kAbsRelease, -5.0, 0.2) == kAbsRelease);
+  CHECK(phase_after(a, kAbsRelease, 0.0, 0.2) == kAbsHold);
+  // Holding: (acceleration, slip) -> phase.
+  CHECK(phase_after(a, kAbsHold, 30.0, 0.005) == kAbsApply);  // under-braked: build up at once
+  CHECK(phase_after(a, kAbsHold, 12.0, 0.005) == kAbsHold);   // between +a and +A: keep holding
+  CHECK(phase_after(a, kAbsHold, 30.0, 0.05) == kAbsHold);    // still recovering: that is its spin-up
+  CHECK(phase_after(a, kAbsHold, 5.0, 0.05) == kAbsApply);    // below +a: the ordinary reapply
+  a.accel_high_threshold_mps2 = 0.0;  // off: the cycle without +A holds through the spin-up
+  CHECK(phase_after(a, kAbsHold, 30.0, 0.005) == kAbsHold);
 }
 
 TEST_CASE("validation 7: ABS stops from 100 km/h near the ideal distance without locking") {
@@ -120,7 +120,8 @@ TEST_CASE("validation 7: ABS stops from 100 km/h near the ideal distance without
 
 // Issue 15 item 3: on ice the rig cycled at the bottom of the published 5-12 per second (BMW ASC5 description:
 // "approx. 5 to 12 control cycles per second depending on the road surface"), 3.96 with lumped lines; with the
-// second acceleration threshold +A (docs/brakes.md section 5) 4.49 (5.15 with distributed lines).
+// release ended once the wheel stops decelerating and +A (docs/brakes.md section 5) about 8 releases per second,
+// some of them the steps of a stepped pressure reduction.
 TEST_CASE("validation 7 on ice with lumped lines: at least 4 releases per second") {
   const Rig rig;
   const TyreRoad sf = surface("ice");
@@ -248,7 +249,7 @@ TEST_CASE("yaw-moment build-up delay: the high-mu front wheel waits until the ma
   CHECK(valve[kFR] == kAbsApply);
 }
 
-TEST_CASE("abs_control split-mu and +A keys: units converted, defaults on, ranges checked") {
+TEST_CASE("abs_control split-mu, release-end and +A keys: units converted, defaults on, ranges checked") {
   auto j = read_json(source_path("tests/data/full_vehicle_stop.json"));
   const std::string path = scratch_dir("abs_keys") + "/case.json";
   const auto load = [&](const nlohmann::ordered_json& abs_control) {
@@ -269,13 +270,16 @@ TEST_CASE("abs_control split-mu and +A keys: units converted, defaults on, range
                        InputError);
   CHECK_THROWS_WITH_AS(load({{"rear_selectlow", true}}), doctest::Contains("did you mean \"rear_select_low\""),
                        InputError);
-  // The second acceleration threshold (+A): on by default, 0 turns it off.
-  CHECK(d.accel_high_threshold_mps2 == doctest::Approx(20.0));
-  CHECK(d.accel_high_max_slip == doctest::Approx(0.02));
-  const AbsParams off = load({{"accel_high_threshold_mps2", 0}, {"accel_high_max_slip", 0.05}});
+  // The release end and the second acceleration threshold (+A): on by default, +A 0 turns it off.
+  CHECK(d.release_end_accel_mps2 == doctest::Approx(-1.0));
+  CHECK(d.accel_high_threshold_mps2 == doctest::Approx(16.0));
+  CHECK(d.accel_high_slip_max == doctest::Approx(0.01));
+  const AbsParams off =
+      load({{"release_end_accel_mps2", 10}, {"accel_high_threshold_mps2", 0}, {"accel_high_slip_max", 0.05}});
+  CHECK(off.release_end_accel_mps2 == doctest::Approx(10.0));
   CHECK(off.accel_high_threshold_mps2 == 0.0);
-  CHECK(off.accel_high_max_slip == doctest::Approx(0.05));
-  CHECK_THROWS_WITH_AS(load({{"accel_high_max_slip", 0.6}}),
-                       doctest::Contains("/brakes/abs_control/accel_high_max_slip: expected a number in [0, 0.5]"),
+  CHECK(off.accel_high_slip_max == doctest::Approx(0.05));
+  CHECK_THROWS_WITH_AS(load({{"accel_high_slip_max", 0.6}}),
+                       doctest::Contains("/brakes/abs_control/accel_high_slip_max: expected a number in [0, 0.5]"),
                        InputError);
 }

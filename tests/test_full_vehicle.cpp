@@ -199,15 +199,12 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
   }
 }
 
-// Known gap (issue 15, open). The hydraulics now run on their own clock (control period / k, whatever dt) and the
-// controller ticks at t = k P, so the brakes' discretisation no longer moves with dt: 36.71, 36.87, 36.94, 36.93,
-// 36.93, 36.87, 36.85, 36.88 m at 2, 1, 0.5, 0.25, 0.125, 0.0625, 0.031, 0.016 ms. What remains is the threshold
-// decisions' sensitivity: 100 +- 0.01 km/h moves the stop by up to 0.48 % at 2 ms (0.04 % at 1 and 0.125 ms), and
-// the 2 ms run sits 0.60 % below the 0.125 ms one (docs/brakes.md, hydraulic clock); with +A (session 10) 36.60,
-// 36.87, 36.87 m at 2, 1, 0.5 ms against 36.88 m at 0.125 ms: 2 ms -0.76 %. should_fail: the suite flags the day
-// it passes.
-TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of 0.125 ms" *
-          doctest::should_fail()) {
+// Issue 15. The hydraulics run on their own clock (control period / k, whatever dt) and the controller ticks at
+// t = k P, so the brakes' discretisation does not move with dt; what remained was the threshold decisions'
+// sensitivity: the 2 ms run sat 0.60 % below the 0.125 ms one (36.71 against 36.93 m). With the release ended once
+// the wheel stops decelerating and +A (session 10, docs/brakes.md section 5): 36.23, 36.33, 36.27 m at 2, 1,
+// 0.5 ms against 36.24 m at 0.125 ms (-0.03, +0.25, +0.09 %).
+TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of 0.125 ms") {
   // The brakes advance first and hand the vehicle the torque capacity; taking it at the start or the end of the
   // step would shift every ABS cycle by dt, a first-order error (2.8 % at 2 ms, 1.1 % at 1 ms); the mean of
   // both is centred. What remains is the phase of the ABS cycles.
@@ -455,16 +452,17 @@ LowSpeedAbs low_speed_abs(const std::string& surface) {
   return l;
 }
 
-TEST_CASE("Low-speed ABS: dry asphalt and packed snow keep their deceleration to 10 km/h; 4-12 releases per second "
-          "on dry, wet and snow in every band") {
+TEST_CASE("Low-speed ABS: dry, wet and packed snow keep their deceleration to 10 km/h at 4-12 releases per second "
+          "in every band") {
   // Issue 15 item 3: with the relaxation model's damping V / (2 sigma omega) alone the wheel/tread mode rang at
   // low speed (17-25 releases/s below 30 km/h, 0.84 of the high-speed deceleration); real ABS regulates to a few
-  // km/h at 5-12 releases per second. The second acceleration threshold +A brought wet and snow above 4 per second
-  // above 50 km/h and snow's ratio to 0.958 (docs/brakes.md section 5). Wet's ratio is in the should_fail below.
+  // km/h at 5-12 releases per second. Until session 10 wet and snow missed the ratio (0.926, 0.881) and the rear
+  // wheels cycled 3.2 and 2.8 times per second above 50 km/h; the release ended once the wheel stops decelerating
+  // and the second acceleration threshold +A fixed both (docs/brakes.md section 5).
   for (const std::string surface : {"dry_asphalt", "wet_asphalt", "packed_snow"}) {
     CAPTURE(surface);
     const LowSpeedAbs l = low_speed_abs(surface);
-    if (surface != "wet_asphalt") CHECK(l.ratio >= 0.93);
+    CHECK(l.ratio >= 0.93);
     for (int b = 0; b < 3; ++b)
       for (int w = 0; w < kWheels; ++w) {
         CAPTURE(b);
@@ -473,14 +471,6 @@ TEST_CASE("Low-speed ABS: dry asphalt and packed snow keep their deceleration to
         CHECK(l.rate[b][w] <= 12);
       }
   }
-}
-
-// Known gap (issue 15 item 3, open): mid_sedan, 0.5 ms: wet's deceleration ratio is 0.900 (0.926 before +A). Both
-// decelerations grew with +A, the high-speed one more (80->50 km/h 7.50 -> 7.79 m/s^2, 30->10 km/h 6.94 -> 7.01):
-// below 30 km/h a release still overshoots to slip -0.04 (friction near zero for a few ms) before +a ends it
-// (docs/brakes.md section 5). should_fail: the suite flags the day it passes and this marker must go.
-TEST_CASE("Low-speed ABS on wet asphalt: deceleration ratio 0.93" * doctest::should_fail()) {
-  CHECK(low_speed_abs("wet_asphalt").ratio >= 0.93);
 }
 
 namespace {
@@ -599,9 +589,8 @@ void check_windup(const std::string& preset) {
 // decisions amplify the 4e-6 bar into different deflections at rest (mid_sedan fr -1163 N against -1290 N predicted,
 // suv fl -2558 N against -2707 N; before the clock mid_sedan and suv were symmetric and within 1.6 %). With one
 // accumulator pressure per sub-step the stop is symmetric to the printed digits, but the prediction is then 4.4 %
-// off (mid_sedan) and the ABS on ice cycles 3.86-3.99 times per second (test above: at least 4), with the +A of
-// session 10 as before (a released wheel on ice never reaches +A): the low-mu retune (docs/brakes.md section 5)
-// comes first. The geometric part (L (1 - cos theta)) holds for every preset.
+// off (mid_sedan) and the ABS on ice cycled 3.86-3.99 times per second (test above: at least 4) with the
+// controller of session 9; not retried with the session-10 cycle (docs/brakes.md section 5). The geometric part (L (1 - cos theta)) holds for every preset.
 TEST_CASE("Coming to rest: the force held tyres keep is the wind-up of the pitch-back, L (1 - cos theta) between "
           "the axles" * doctest::should_fail()) {
   for (const char* preset : {"compact_car", "mid_sedan", "suv"}) check_windup(preset);

@@ -34,7 +34,7 @@ void abs_tick(const AbsParams& a, AbsChannel& ch, double v_ref, double omega, do
   // would otherwise hold through its whole spin-up, 100-130 ms on the lightly loaded rear, issue 15). Only there:
   // a wheel judged against a reference dragged down by four slipping wheels would be reapplied while slipping.
   const bool under_braked =
-      a.accel_high_threshold_mps2 > 0.0 && acc > a.accel_high_threshold_mps2 && s < a.accel_high_max_slip;
+      a.accel_high_threshold_mps2 > 0.0 && acc > a.accel_high_threshold_mps2 && s < a.accel_high_slip_max;
   auto go = [&ch](int phase) {
     if (phase == kAbsRelease && ch.phase != kAbsRelease) ++ch.cycles, ++ch.releases;
     ch.phase = phase;
@@ -49,8 +49,8 @@ void abs_tick(const AbsParams& a, AbsChannel& ch, double v_ref, double omega, do
       if (slipping && acc < a.accel_threshold_mps2) go(kAbsRelease);
       else if (under_braked || (acc > -a.decel_threshold_mps2 && acc < a.accel_threshold_mps2)) go(kAbsApply);
       break;
-    default:  // release until the wheel spins back up
-      if (acc > a.accel_threshold_mps2 || s < a.slip_reapply) go(kAbsHold);
+    default:  // release until the wheel stops decelerating (waiting for +a let it overshoot at low speed)
+      if (acc > a.release_end_accel_mps2 || s < a.slip_reapply) go(kAbsHold);
       break;
   }
   ch.mode = ch.phase;

@@ -44,8 +44,9 @@ const Key<AbsParams> kAbsDetectionKeys[] = {
     {"decel_threshold_mps2", {1.0, 200.0}, 1.0, &AbsParams::decel_threshold_mps2},
     {"release_min_dv_mps", {0.0, 5.0}, 1.0, &AbsParams::release_min_dv_mps},
     {"accel_threshold_mps2", {0.5, 200.0}, 1.0, &AbsParams::accel_threshold_mps2},
+    {"release_end_accel_mps2", {-200.0, 200.0}, 1.0, &AbsParams::release_end_accel_mps2},
     {"accel_high_threshold_mps2", {0.0, 500.0}, 1.0, &AbsParams::accel_high_threshold_mps2},
-    {"accel_high_max_slip", {0.0, 0.5}, 1.0, &AbsParams::accel_high_max_slip},
+    {"accel_high_slip_max", {0.0, 0.5}, 1.0, &AbsParams::accel_high_slip_max},
     {"reference_decel_max_mps2", {1.0, 30.0}, 1.0, &AbsParams::ref_decel_max_mps2},
     {"reference_accel_max_mps2", {0.1, 30.0}, 1.0, &AbsParams::ref_accel_max_mps2},
 };

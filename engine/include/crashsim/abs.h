@@ -16,10 +16,11 @@ struct AbsParams {
   double slip_release = 0.15;        // release above this slip
   double slip_reapply = 0.06;        // ... and may reapply below it
   double decel_threshold_mps2 = 12.0;  // wheel circumferential deceleration that starts a hold
-  double accel_threshold_mps2 = 10.0;  // wheel circumferential acceleration that ends a release (+a)
-  // Second acceleration threshold (+A, Bosch's cycle; 0: off): a held wheel back within accel_high_max_slip of
+  double accel_threshold_mps2 = 10.0;  // +a: a held wheel accelerating faster than this is still recovering
+  double release_end_accel_mps2 = -1.0;  // a release ends (hold) once the wheel stops decelerating
+  // Second acceleration threshold (+A, Bosch's cycle; 0: off): a held wheel back within accel_high_slip_max of
   // the reference that still accelerates faster than this is under-braked, and the pressure is built up at once.
-  double accel_high_threshold_mps2 = 20.0, accel_high_max_slip = 0.02;
+  double accel_high_threshold_mps2 = 16.0, accel_high_slip_max = 0.01;
   double release_min_dv_mps = 1.0;  // release also needs v_ref - wR above this (low-speed slip is tread rate)
   double ref_decel_max_mps2 = 11.0;  // bounded slope of the reference-speed estimate
   double ref_accel_max_mps2 = 5.0;
