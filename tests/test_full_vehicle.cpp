@@ -590,7 +590,8 @@ void check_windup(const std::string& preset) {
 // suv fl -2558 N against -2707 N; before the clock mid_sedan and suv were symmetric and within 1.6 %). With one
 // accumulator pressure per sub-step the stop is symmetric to the printed digits, but the prediction is then 4.4 %
 // off (mid_sedan) and the ABS on ice cycled 3.86-3.99 times per second (test above: at least 4) with the
-// controller of session 9; not retried with the session-10 cycle (docs/brakes.md section 5). The geometric part (L (1 - cos theta)) holds for every preset.
+// controller of session 9. With the session-10 cycle compact_car and mid_sedan are within 1.5 %, the suv is not
+// (2.6 kN held against 33 N predicted), and the ABS rig then locks an ice wheel (docs/brakes.md section 5). The geometric part (L (1 - cos theta)) holds for every preset.
 TEST_CASE("Coming to rest: the force held tyres keep is the wind-up of the pitch-back, L (1 - cos theta) between "
           "the axles" * doctest::should_fail()) {
   for (const char* preset : {"compact_car", "mid_sedan", "suv"}) check_windup(preset);
