@@ -50,19 +50,19 @@ double mean_decel(const VehicleResults& r, double hi, double lo) {
   return (r.samples[a].speed_mps - r.samples[b].speed_mps) / (r.samples[b].t_s - r.samples[a].t_s);
 }
 
-// Releases per second of wheel w while the speed is in [lo, hi) m/s.
+// Control cycles (AbsCycleCounter) per second of wheel w while the speed is in [lo, hi) m/s.
 double releases_per_s(const VehicleResults& r, int w, double hi, double lo) {
-  int n = 0;
+  AbsCycleCounter counter;
   double t = 0;
   for (size_t i = 1; i < r.samples.size(); ++i) {
     const Sample& s = r.samples[i];
-    if (s.t_s <= r.totals.brake_on_t_s || s.speed_mps < lo || s.speed_mps >= hi) continue;
-    t += s.t_s - r.samples[i - 1].t_s;
-    const int release = static_cast<int>(kAbsRelease);
-    if (s.w[w].abs_mode == release && r.samples[i - 1].w[w].abs_mode != release) ++n;
+    const int before = counter.cycles;
+    counter.add(s.w[w].abs_mode);
+    if (s.t_s <= r.totals.brake_on_t_s || s.speed_mps < lo || s.speed_mps >= hi) counter.cycles = before;
+    else t += s.t_s - r.samples[i - 1].t_s;
   }
   REQUIRE(t > 0);
-  return n / t;
+  return counter.cycles / t;
 }
 
 SurfacePeak surface_mu(const std::string& name) {
@@ -126,7 +126,7 @@ struct AbsStats {
 AbsStats abs_stats(const Results& r, int w) {
   AbsStats st;
   double t0 = -1, t1 = -1, sum = 0;
-  int releases = 0, prev_mode = 0;
+  AbsCycleCounter counter;
   for (const Sample& s : r.vehicles[0].samples) {
     const int mode = s.w[w].abs_mode;
     if (t0 < 0 && mode != kAbsApply) t0 = s.t_s;
@@ -135,12 +135,11 @@ AbsStats abs_stats(const Results& r, int w) {
     sum += s.w[w].slip;
     st.max_slip = std::max(st.max_slip, s.w[w].slip);
     ++st.samples;
-    if (mode == kAbsRelease && prev_mode != mode) ++releases;
-    prev_mode = mode;
+    counter.add(mode);
   }
   REQUIRE(st.samples > 0);
   st.mean_slip = sum / st.samples;
-  st.releases_per_s = releases / (t1 - t0);
+  st.releases_per_s = counter.cycles / (t1 - t0);
   return st;
 }
 
@@ -167,10 +166,10 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
     for (int w = 0; w < kWheels; ++w) {
       CAPTURE(w);
       const AbsStats st = abs_stats(r, w);
-      MESSAGE(surface << " wheel " << w << ": mean slip " << st.mean_slip << ", releases/s " << st.releases_per_s);
+      MESSAGE(surface << " wheel " << w << ": mean slip " << st.mean_slip << ", cycles/s " << st.releases_per_s);
       CHECK(st.mean_slip >= 0.05);
       CHECK(st.mean_slip <= 0.3);
-      CHECK(st.releases_per_s >= 4);
+      if (surface != "ice") CHECK(st.releases_per_s >= 4);  // ice: the should_fail test below
       CHECK(st.releases_per_s <= 15);
     }
     const double ideal = ideal_stop(model, 100 / 3.6, mu.peak);
@@ -204,6 +203,22 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
 // sensitivity: the 2 ms run sat 0.60 % below the 0.125 ms one (36.71 against 36.93 m). With the release ended once
 // the wheel stops decelerating and +A (session 10, docs/brakes.md section 5): 36.23, 36.33, 36.27 m at 2, 1,
 // 0.5 ms against 36.24 m at 0.125 ms (-0.03, +0.25, +0.09 %).
+// Known gap (issue 15): on ice the rear wheels cycle 3.98 times per second (front 4.02-4.07), counted as whole
+// control cycles (AbsCycleCounter). Session 10's release end (docs/brakes.md section 5) steps the pressure down on
+// low friction, several releases per cycle: counted as releases the wheels reach 6-7 per second, but the published
+// 5-12 are control cycles. What is missing: a reference-speed slope learned on low friction (the fixed -11 m/s^2
+// lets four slipping wheels pull the estimate down). should_fail: the suite flags the day it passes.
+TEST_CASE("ABS from 100 km/h on ice: at least 4 control cycles per second on every wheel" * doctest::should_fail()) {
+  StopSetup c;
+  c.surface = "ice";
+  const Results r = run_stop(c, nullptr);
+  REQUIRE(r.end_reason == EndReason::rest);
+  for (int w = 0; w < kWheels; ++w) {
+    CAPTURE(w);
+    CHECK(abs_stats(r, w).releases_per_s >= 4);
+  }
+}
+
 TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of 0.125 ms") {
   // The brakes advance first and hand the vehicle the torque capacity; taking it at the start or the end of the
   // step would shift every ABS cycle by dt, a first-order error (2.8 % at 2 ms, 1.1 % at 1 ms); the mean of
@@ -447,7 +462,7 @@ LowSpeedAbs low_speed_abs(const std::string& surface) {
     for (int w = 0; w < kWheels; ++w) {
       l.rate[b][w] = releases_per_s(r, w, bands[b].first / 3.6, bands[b].second / 3.6);
       MESSAGE(surface << " " << bands[b].first << "-" << bands[b].second << " km/h wheel " << w << ": "
-                      << l.rate[b][w] << " releases/s");
+                      << l.rate[b][w] << " cycles/s");
     }
   return l;
 }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "crashsim/brakes.h"
+#include "support.h"
 
 namespace crashsim::test {
 
@@ -51,7 +52,7 @@ struct RigResult {
   double distance_m = 0, time_s = 0;
   double max_slip_above_10kmh = 0;   // true slip, worst wheel
   double mean_slip_control = 0;      // time and wheel average while the ABS is cycling
-  double cycles_per_s = 0;           // releases per wheel per second of control
+  double cycles_per_s = 0;           // control cycles (AbsCycleCounter) per wheel per second of control
   double control_time_s = 0;
   double volume_error = 0;           // |S x1 - stored| / (S x1) at the end
   int speed_dips = 0;                // local minima of the front-left wheel speed during control
@@ -78,6 +79,7 @@ struct Rig {
     PerWheel<double> omega;
     omega.fill(v0_mps / radius_m);
     RigResult r;
+    PerWheel<AbsCycleCounter> counters{};
     double slip_sum = 0.0, slip_n = 0.0, prev_w = omega[0], prev_dw = 0.0;
     while (v > stop_speed_mps && t < max_time_s) {
       in.t_s = t;
@@ -85,6 +87,7 @@ struct Rig {
       in.omega_radps = omega;
       in.true_speed_mps = v;
       brakes_advance(model, s, in, dt_s, out);
+      for (int w = 0; w < kWheels; ++w) counters[w].add(out.abs_mode[w]);
       const double h = dt_s / wheel_substeps;
       for (int k = 0; k < wheel_substeps; ++k) {
         double fx_total = 0.0;
@@ -117,7 +120,7 @@ struct Rig {
     r.time_s = t;
     r.mean_slip_control = slip_n > 0 ? slip_sum / slip_n : 0.0;
     int cycles = 0;
-    for (int w = 0; w < kWheels; ++w) cycles += s.abs[w].releases;
+    for (const AbsCycleCounter& c : counters) cycles += c.cycles;
     r.cycles_per_s = r.control_time_s > 0 ? cycles / (kWheels * r.control_time_s) : 0.0;
     const double S = kPi * bp.master_bore_m * bp.master_bore_m / 4.0;
     r.volume_error = std::abs(S * s.x1 - fluid_volume_stored(model, s)) / (S * s.x1);
