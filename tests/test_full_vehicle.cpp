@@ -10,6 +10,7 @@
 #include "crashsim/sim.h"
 #include "crashsim/tyre.h"
 #include "crashsim/units.h"
+#include "abs_cycles.h"
 #include "support.h"
 
 using namespace crashsim;

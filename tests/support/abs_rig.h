@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "abs_cycles.h"
 #include "crashsim/brakes.h"
-#include "support.h"
 
 namespace crashsim::test {
 
