@@ -147,13 +147,19 @@ void VehicleRecorder::observe(const VehicleSimState& s, double t_before, double 
 }
 
 void VehicleRecorder::observe_rest(const VehicleSimState& s, double t) {
-  if (s.vehicle_out.speed_mps < kRestSpeed_mps) {
+  const double speed = s.vehicle_out.speed_mps, vx = s.vehicle_out.vx_mps;
+  // A slow car whose motion along its heading turns round has stood still in between, even when no step landed
+  // below kRestSpeed_mps (a braked car's speed falls through it by up to 0.02 m/s a step).
+  const bool turned_round = vx * vx_before_ < 0 && speed < kMovingOffSpeed_mps;
+  vx_before_ = vx;
+  if ((speed < kRestSpeed_mps || turned_round) && first_standstill_ < 0)
+    first_standstill_ = t, standstill_path_ = out_.totals.path_length_m;
+  if (speed < kRestSpeed_mps) {
     if (rest_since_ < 0) rest_since_ = t;
-    if (first_standstill_ < 0) first_standstill_ = t, standstill_path_ = out_.totals.path_length_m;
   } else {
     rest_since_ = -1;
     // Rocking on the tyres and springs after a standstill is not travel; moving off again is.
-    if (s.vehicle_out.speed_mps > kMovingOffSpeed_mps) first_standstill_ = -1;
+    if (speed > kMovingOffSpeed_mps) first_standstill_ = -1;
   }
 }
 

@@ -35,7 +35,7 @@ class VehicleRecorder {
   double yaw_before_ = 0;
   bool locked_seen_ = false, abs_seen_ = false;
   PerWheel<double> rim_last_{-1, -1, -1, -1};
-  double rest_since_ = -1;
+  double rest_since_ = -1, vx_before_ = 0;
   double first_standstill_ = -1, standstill_path_ = 0;  // of the motion that may end at rest
 };
 
