@@ -120,9 +120,9 @@ TEST_CASE("validation 7: ABS stops from 100 km/h near the ideal distance without
 
 // Issue 15 item 3: on ice the rig cycled at the bottom of the published 5-12 per second (BMW ASC5 description:
 // "approx. 5 to 12 control cycles per second depending on the road surface"), 3.96 with lumped lines; with the
-// release ended once the wheel stops decelerating and +A (docs/brakes.md section 5) about 8 releases per second,
-// some of them the steps of a stepped pressure reduction.
-TEST_CASE("validation 7 on ice with lumped lines: at least 4 releases per second") {
+// release ended once the wheel stops decelerating and +A (docs/brakes.md section 5) 4.75 control cycles per second
+// (about 9 releases: the others are the steps of a stepped pressure reduction within a cycle).
+TEST_CASE("validation 7 on ice with lumped lines: at least 4 control cycles per second") {
   const Rig rig;
   const TyreRoad sf = surface("ice");
   const RigResult r = rig.run(preset("mid_sedan", R"({"lines": "lumped"})"),
@@ -154,10 +154,11 @@ TEST_CASE("validation 8 (Fig 15): wheel speed and slip cycle while the car slows
       (void)o;
     });
     CHECK(monotone);
-    // Every pressure release is answered by one wheel-speed dip and one slip excursion past the peak.
-    const double releases = r.cycles_per_s * r.control_time_s;
-    CHECK(r.speed_dips == doctest::Approx(releases).epsilon(0.35));
-    CHECK(slip_excursions == doctest::Approx(releases).epsilon(0.35));
+    // Every control cycle (a release after a build-up) is answered by one wheel-speed dip and one slip excursion
+    // past the peak.
+    const double cycles = r.cycles_per_s * r.control_time_s;
+    CHECK(r.speed_dips == doctest::Approx(cycles).epsilon(0.35));
+    CHECK(slip_excursions == doctest::Approx(cycles).epsilon(0.35));
     CHECK(mu_max <= sf.mu_peak + 1e-9);
   }
 }

@@ -52,7 +52,7 @@ double mean_decel(const VehicleResults& r, double hi, double lo) {
 }
 
 // Control cycles (AbsCycleCounter) per second of wheel w while the speed is in [lo, hi) m/s.
-double releases_per_s(const VehicleResults& r, int w, double hi, double lo) {
+double cycles_per_s(const VehicleResults& r, int w, double hi, double lo) {
   AbsCycleCounter counter;
   double t = 0;
   for (size_t i = 1; i < r.samples.size(); ++i) {
@@ -119,7 +119,7 @@ double stop_distance(const Results& r) {
 }
 
 struct AbsStats {
-  double mean_slip = 0, releases_per_s = 0, max_slip = 0;
+  double mean_slip = 0, cycles_per_s = 0, max_slip = 0;
   int samples = 0;
 };
 
@@ -140,7 +140,7 @@ AbsStats abs_stats(const Results& r, int w) {
   }
   REQUIRE(st.samples > 0);
   st.mean_slip = sum / st.samples;
-  st.releases_per_s = counter.cycles / (t1 - t0);
+  st.cycles_per_s = counter.cycles / (t1 - t0);
   return st;
 }
 
@@ -167,11 +167,11 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
     for (int w = 0; w < kWheels; ++w) {
       CAPTURE(w);
       const AbsStats st = abs_stats(r, w);
-      MESSAGE(surface << " wheel " << w << ": mean slip " << st.mean_slip << ", cycles/s " << st.releases_per_s);
+      MESSAGE(surface << " wheel " << w << ": mean slip " << st.mean_slip << ", cycles/s " << st.cycles_per_s);
       CHECK(st.mean_slip >= 0.05);
       CHECK(st.mean_slip <= 0.3);
-      if (surface != "ice") CHECK(st.releases_per_s >= 4);  // ice: the should_fail test below
-      CHECK(st.releases_per_s <= 15);
+      if (surface != "ice") CHECK(st.cycles_per_s >= 4);  // ice: the should_fail test below
+      CHECK(st.cycles_per_s <= 15);
     }
     const double ideal = ideal_stop(model, 100 / 3.6, mu.peak);
     // The pressure builds up from brake-on to the first release (the lock level): deceleration rising about
@@ -216,7 +216,7 @@ TEST_CASE("ABS from 100 km/h on ice: at least 4 control cycles per second on eve
   REQUIRE(r.end_reason == EndReason::rest);
   for (int w = 0; w < kWheels; ++w) {
     CAPTURE(w);
-    CHECK(abs_stats(r, w).releases_per_s >= 4);
+    CHECK(abs_stats(r, w).cycles_per_s >= 4);
   }
 }
 
@@ -442,7 +442,7 @@ TEST_CASE("Published stopping distances: ABS from 100 km/h on dry asphalt in 33-
   }
 }
 
-// Deceleration 30->10 over 80->50 km/h and releases per second of each wheel in 100-50, 50-30 and 30-10 km/h, of
+// Deceleration 30->10 over 80->50 km/h and control cycles per second of each wheel in 100-50, 50-30 and 30-10 km/h, of
 // a mid_sedan ABS stop from 100 km/h on `surface`.
 struct LowSpeedAbs {
   double ratio = 0;
@@ -461,18 +461,18 @@ LowSpeedAbs low_speed_abs(const std::string& surface) {
   const std::array<std::pair<double, double>, 3> bands{{{100.0, 50.0}, {50.0, 30.0}, {30.0, 10.0}}};
   for (int b = 0; b < 3; ++b)
     for (int w = 0; w < kWheels; ++w) {
-      l.rate[b][w] = releases_per_s(r, w, bands[b].first / 3.6, bands[b].second / 3.6);
+      l.rate[b][w] = cycles_per_s(r, w, bands[b].first / 3.6, bands[b].second / 3.6);
       MESSAGE(surface << " " << bands[b].first << "-" << bands[b].second << " km/h wheel " << w << ": "
                       << l.rate[b][w] << " cycles/s");
     }
   return l;
 }
 
-TEST_CASE("Low-speed ABS: dry, wet and packed snow keep their deceleration to 10 km/h at 4-12 releases per second "
-          "in every band") {
+TEST_CASE("Low-speed ABS: dry, wet and packed snow keep their deceleration to 10 km/h at 4-12 control cycles per "
+          "second in every band") {
   // Issue 15 item 3: with the relaxation model's damping V / (2 sigma omega) alone the wheel/tread mode rang at
   // low speed (17-25 releases/s below 30 km/h, 0.84 of the high-speed deceleration); real ABS regulates to a few
-  // km/h at 5-12 releases per second. Until session 10 wet and snow missed the ratio (0.926, 0.881) and the rear
+  // km/h at 5-12 control cycles per second. Until session 10 wet and snow missed the ratio (0.926, 0.881) and the rear
   // wheels cycled 3.2 and 2.8 times per second above 50 km/h; the release ended once the wheel stops decelerating
   // and the second acceleration threshold +A fixed both (docs/brakes.md section 5).
   for (const std::string surface : {"dry_asphalt", "wet_asphalt", "packed_snow"}) {
@@ -628,7 +628,8 @@ void check_windup(const std::string& preset) {
 // accumulator pressure per sub-step the stop is symmetric to the printed digits, but the prediction is then 4.4 %
 // off (mid_sedan) and the ABS on ice cycled 3.86-3.99 times per second (test above: at least 4) with the
 // controller of session 9. With the session-10 cycle compact_car and mid_sedan are within 1.5 %, the suv is not
-// (2.6 kN held against 33 N predicted), and the ABS rig then locks an ice wheel (docs/brakes.md section 5). The geometric part (L (1 - cos theta)) holds for every preset.
+// (2.6 kN held against 33 N predicted), and the ABS rig then locks an ice wheel (docs/brakes.md section 5). The
+// geometric part (L (1 - cos theta)) holds for every preset.
 TEST_CASE("Coming to rest: the force held tyres keep is the wind-up of the pitch-back, L (1 - cos theta) between "
           "the axles" * doctest::should_fail()) {
   for (const char* preset : {"compact_car", "mid_sedan", "suv"}) check_windup(preset);

@@ -6,6 +6,7 @@
 
 #include <cstring>
 
+#include "abs_cycles.h"
 #include "cli/outputs.h"
 #include "crashsim/sim.h"
 #include "support.h"
@@ -133,10 +134,9 @@ TEST_CASE("Fig 15: ABS cycles, slip stays bounded, dry stops shorter than wet") 
   const Run& dry = run("paper/fig15a_abs_dry.json");
   const Run& wet = run("paper/fig15b_abs_wet.json");
   for (const Run* r : {&dry, &wet}) {
-    int releases = 0;
-    for (size_t i = 1; i < r->results.vehicles[0].samples.size(); ++i)
-      releases += r->results.vehicles[0].samples[i].w[kFL].abs_mode == 2 && r->results.vehicles[0].samples[i - 1].w[kFL].abs_mode != 2;
-    CHECK(releases >= 3);
+    AbsCycleCounter fl;
+    for (const Sample& s : r->results.vehicles[0].samples) fl.add(s.w[kFL].abs_mode);
+    CHECK(fl.cycles >= 3);
     for (int w = 0; w < kWheels; ++w) CHECK(r->results.vehicles[0].totals.locked_time_s[w] < 0.2);
   }
   CHECK(stop_distance(dry) < stop_distance(wet));

@@ -36,7 +36,7 @@ void abs_tick(const AbsParams& a, AbsChannel& ch, double v_ref, double omega, do
   const bool under_braked =
       a.accel_high_threshold_mps2 > 0.0 && acc > a.accel_high_threshold_mps2 && s < a.accel_high_slip_max;
   auto go = [&ch](int phase) {
-    if (phase == kAbsRelease && ch.phase != kAbsRelease) ++ch.cycles, ++ch.releases;
+    if (phase == kAbsRelease && ch.phase != kAbsRelease) ++ch.cycles;
     ch.phase = phase;
     ch.phase_time = 0;
   };

@@ -44,7 +44,6 @@ struct AbsChannel {
   int mode = 0;        // valve command after pulsing
   double phase_time = 0;
   int cycles = 0;      // releases in the current control episode (resets below the cut-off speed)
-  int releases = 0;    // releases in the whole run
   double omega_prev = 0, accel_mps2 = 0;
 };
 
