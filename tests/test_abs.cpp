@@ -42,9 +42,33 @@ TEST_CASE("Burckhardt fit passes through the surface's peak and sliding values")
 
 TEST_CASE("reference speed follows the fastest wheel with a bounded slope") {
   AbsParams a;
-  CHECK(abs_reference_speed(a, 20.0, 10.0, 0.01) == doctest::Approx(20.0 - a.ref_decel_max_mps2 * 0.01));
-  CHECK(abs_reference_speed(a, 20.0, 19.99, 0.01) == doctest::Approx(19.99));
-  CHECK(abs_reference_speed(a, 20.0, 30.0, 0.01) == doctest::Approx(20.0 + a.ref_accel_max_mps2 * 0.01));
+  const auto after = [&a](double v_candidate, double decel_mps2, bool cycled = true) {
+    AbsReference r{20.0, decel_mps2};
+    abs_reference_update(a, r, v_candidate, 0.01, cycled);
+    return r.v_mps;
+  };
+  CHECK(after(10.0, 100.0) == doctest::Approx(20.0 - a.ref_decel_max_mps2 * 0.01));
+  CHECK(after(10.0, 2.0) == doctest::Approx(20.0 - a.ref_decel_factor * 2.0 * 0.01));  // the learned slope
+  CHECK(after(10.0, 2.0, false) == doctest::Approx(20.0 - a.ref_decel_max_mps2 * 0.01));  // before the first cycle
+  CHECK(after(19.99, 2.0) == doctest::Approx(19.99));
+  CHECK(after(30.0, 2.0) == doctest::Approx(20.0 + a.ref_accel_max_mps2 * 0.01));
+}
+
+TEST_CASE("the reference speed learns the deceleration it follows: four wheels slipping together on ice") {
+  AbsParams a;
+  const double P = a.control_period_s, decel = 1.0;  // the car on ice
+  AbsReference r{20.0, a.ref_decel_max_mps2 / a.ref_decel_factor};
+  double v = 20.0;
+  for (int k = 0; k < 2500; ++k) abs_reference_update(a, r, v -= decel * P, P, true);  // 5 s following the wheels
+  CHECK(r.decel_mps2 == doctest::Approx(decel).epsilon(1e-6));
+  // Then every wheel slips (all at 0.7 of the car's speed) for T = 0.2 s, a release's length on ice: the estimate
+  // falls at m d with m the factor and d its learned deceleration, which creeps up as d' = (m - 1) d / tau, so it
+  // falls by m d0 tau / (m - 1) (e^((m - 1) T / tau) - 1) = 0.356 m/s (the car: 0.2) and still shows the wheels'
+  // slip; at ref_decel_max it would fall by 2.2 m/s.
+  const double v0 = r.v_mps, m = a.ref_decel_factor, tau = a.ref_decel_memory_s, T = 0.2;
+  for (int k = 0; k < 100; ++k) abs_reference_update(a, r, 0.7 * (v -= decel * P), P, true);
+  CHECK(v0 - r.v_mps == doctest::Approx(m * decel * tau / (m - 1) * std::expm1((m - 1) * T / tau)).epsilon(0.02));
+  CHECK(1 - 0.7 * v / r.v_mps > 0.29);
 }
 
 TEST_CASE("a release needs both the slip threshold and the minimum speed difference") {
@@ -147,7 +171,7 @@ TEST_CASE("validation 8 (Fig 15): wheel speed and slip cycle while the car slows
       v_prev = v;
       const double slip = 1.0 - om[kFL] * rig.radius_m / v;
       mu_max = std::max(mu_max, mu(std::clamp(slip, 0.0, 1.0)));
-      if (s.v_ref > bp.abs.min_speed_mps && s.abs_engaged) {
+      if (s.ref.v_mps > bp.abs.min_speed_mps && s.abs_engaged) {
         if (!above && slip > sf.slip_peak) ++slip_excursions;
         above = slip > 0.5 * sf.slip_peak ? (above || slip > sf.slip_peak) : false;
       }

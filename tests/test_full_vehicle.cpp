@@ -144,6 +144,16 @@ AbsStats abs_stats(const Results& r, int w) {
   return st;
 }
 
+// The pressure builds up from brake-on to the first release (the lock level): deceleration rising about linearly
+// over that time costs v0 t / 2 more (2-3 m, a larger share of the stop at higher friction).
+double application_s(const Results& r) {
+  for (const Sample& smp : r.vehicles[0].samples)
+    for (int w = 0; w < kWheels; ++w)
+      if (smp.w[w].abs_mode == static_cast<int>(kAbsRelease)) return smp.t_s - r.vehicles[0].totals.brake_on_t_s;
+  FAIL("no ABS release");
+  return 0;
+}
+
 double max_slip_above(const Results& r, double speed_mps) {
   double m = 0;
   for (const Sample& s : r.vehicles[0].samples)
@@ -170,17 +180,11 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
       MESSAGE(surface << " wheel " << w << ": mean slip " << st.mean_slip << ", cycles/s " << st.cycles_per_s);
       CHECK(st.mean_slip >= 0.05);
       CHECK(st.mean_slip <= 0.3);
-      if (surface != "ice") CHECK(st.cycles_per_s >= 4);  // ice: the should_fail test below
+      CHECK(st.cycles_per_s >= 4);
       CHECK(st.cycles_per_s <= 15);
     }
     const double ideal = ideal_stop(model, 100 / 3.6, mu.peak);
-    // The pressure builds up from brake-on to the first release (the lock level): deceleration rising about
-    // linearly over that time costs v0 t / 2 more (2-3 m, a larger share of the stop at higher friction).
-    double t_apply = 0;
-    for (const Sample& smp : r.vehicles[0].samples)
-      if (t_apply == 0 && smp.w[kFL].abs_mode == static_cast<int>(kAbsRelease))
-        t_apply = smp.t_s - r.vehicles[0].totals.brake_on_t_s;
-    REQUIRE(t_apply > 0);
+    const double t_apply = application_s(r);
     const double ideal_applied = ideal + 0.5 * (100 / 3.6) * t_apply;
     const double d = stop_distance(r);
     MESSAGE(surface << ": application " << t_apply << " s, ideal with it " << ideal_applied << " m");
@@ -200,38 +204,25 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
 }
 
 // Issue 15. The hydraulics run on their own clock (control period / k, whatever dt) and the controller ticks at
-// t = k P, so the brakes' discretisation does not move with dt; what remained was the threshold decisions'
-// sensitivity: the 2 ms run sat 0.60 % below the 0.125 ms one (36.71 against 36.93 m). With the release ended once
-// the wheel stops decelerating and +A (session 10, docs/brakes.md section 5): 36.23, 36.33, 36.27 m at 2, 1,
-// 0.5 ms against 36.24 m at 0.125 ms (-0.03, +0.25, +0.09 %).
-// Known gap (issue 15): on ice the rear wheels cycle 3.98 times per second (front 4.02-4.07), counted as whole
-// control cycles (AbsCycleCounter). Session 10's release end (docs/brakes.md section 5) steps the pressure down on
-// low friction, several releases per cycle: counted as releases the wheels reach 6-7 per second, but the published
-// 5-12 are control cycles. What is missing: a reference-speed slope learned on low friction (the fixed -11 m/s^2
-// lets four slipping wheels pull the estimate down). should_fail: the suite flags the day it passes.
-TEST_CASE("ABS from 100 km/h on ice: at least 4 control cycles per second on every wheel" * doctest::should_fail()) {
-  StopSetup c;
-  c.surface = "ice";
-  const Results r = run_stop(c, nullptr);
-  REQUIRE(r.end_reason == EndReason::rest);
-  for (int w = 0; w < kWheels; ++w) {
-    CAPTURE(w);
-    CHECK(abs_stats(r, w).cycles_per_s >= 4);
-  }
-}
-
-TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of 0.125 ms") {
+// t = k P, so the brakes' discretisation does not move with dt; what remains is the threshold decisions: from one
+// step to the next a hold or a release flips by a tick, and the stop scatters by about +-0.3 % with no trend down
+// to 0.1 ms (session 11, compact_car dry: 36.46, 36.59, 36.72, 36.66, 36.59 m at 0.25, 0.2, 0.167, 0.125, 0.1 ms).
+// Below that the decisions settle (0.0625 and 0.03125 ms within 0.1 %), so the reference is the 0.03125 ms run;
+// a single 0.125 ms run is one draw from the scatter (+0.15 % off the settled value).
+TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of the settled stop") {
   // The brakes advance first and hand the vehicle the torque capacity; taking it at the start or the end of the
   // step would shift every ABS cycle by dt, a first-order error (2.8 % at 2 ms, 1.1 % at 1 ms); the mean of
-  // both is centred. What remains is the phase of the ABS cycles.
+  // both is centred.
   StopSetup c;
-  c.dt_s = 1.25e-4;
+  c.dt_s = 3.125e-5;
   const double reference = stop_distance(run_stop(c));
+  c.dt_s = 6.25e-5;
+  CHECK(std::abs(stop_distance(run_stop(c)) - reference) < 0.001 * reference);
   for (double dt : {2e-3, 1e-3, 5e-4}) {
     CAPTURE(dt);
     c.dt_s = dt;
     const double d = stop_distance(run_stop(c));
-    MESSAGE("ABS stop at dt " << dt << " s: " << d << " m, at 0.125 ms " << reference << " m");
+    MESSAGE("ABS stop at dt " << dt << " s: " << d << " m, at 0.03125 ms " << reference << " m");
     CHECK(std::abs(d - reference) < 0.005 * reference);
   }
 }
@@ -386,9 +377,11 @@ TEST_CASE("A lost circuit: the stop grows as the remaining axle's share of the l
                       (p.axle_mass_kg[0] + p.axle_mass_kg[1]) * p.wheel_radius_m) / p.total_mass_kg();
     const double a = lost == "front" ? mu.peak * kGravity * p.cg_to_front_axle_m / (L + mu.peak * h)
                                      : mu.peak * kGravity * p.cg_to_rear_axle_m / (L - mu.peak * h);
-    MESSAGE(lost << " circuit lost: stop " << stop_distance(r) << " m, expected " << v * v / (2 * a) << " m");
-    CHECK(stop_distance(r) >= v * v / (2 * a) * 0.97);  // resistances help a little (~3 %)
-    CHECK(stop_distance(r) <= v * v / (2 * a) * 1.10);
+    // Plus the pressure build-up from brake-on to the first release, as in the full car's ABS stop above.
+    const double applied = v * v / (2 * a) + 0.5 * v * application_s(r);
+    MESSAGE(lost << " circuit lost: stop " << stop_distance(r) << " m, expected " << applied << " m");
+    CHECK(stop_distance(r) >= applied * 0.97);  // resistances help a little (~3 %)
+    CHECK(stop_distance(r) <= applied * 1.10);  // the full car's bound above
     CHECK(stop_distance(r) > 1.4 * ideal_stop(m, v, mu.peak));
   }
 }
@@ -538,134 +531,85 @@ TEST_CASE("Coming to rest with the brakes held: no roll-back beyond 1 cm, stop a
     CHECK(r.totals.stop_t_s == doctest::Approx(r.samples[rest].t_s).epsilon(0.002));
     CHECK(std::abs(r.totals.stop_path_m - path) < 0.01);
     const double back = roll_back_m(rr);
-    const Sample& end = r.samples.back();
-    MESSAGE(preset << ": stop " << from_brake << " m, roll-back of the contacts " << back * 1000 << " mm; at the end fx "
-                   << end.w[kFL].fx_N << ", " << end.w[kFR].fx_N << ", " << end.w[kRL].fx_N << ", " << end.w[kRR].fx_N
-                   << " N");
-    if (preset != "suv") CHECK(back < 0.01);  // suv: the should_fail test below
+    MESSAGE(preset << ": stop " << from_brake << " m, roll-back of the contacts " << back * 1000 << " mm");
+    CHECK(back < 0.01);
   }
 }
 
-// Known gap (issue 15 item 4): measured from the first standstill (the motion turning round, session 10; before,
-// the first sample below 0.02 m/s, which on the suv came 1.4 s and 0.15 m of rocking later) the suv's contacts roll
-// back 11.2 mm (compact_car 5.4, mid_sedan 6.5): the pitch-back from its 0.067 rad dive. should_fail.
-TEST_CASE("Coming to rest with the brakes held: the suv rolls back at most 1 cm from its first standstill" *
-          doctest::should_fail()) {
-  CHECK(roll_back_m(run_to_rest("suv")) < 0.01);
-}
-
-// What the held tyres keep after rest (issue 15 item 4): the body pitches back from the stop's dive theta_0 (0.049,
-// 0.050, 0.067 rad: compact_car, mid_sedan, suv) with every wheel held, and the contact points are body points at
-// ground level, so their wheelbase grows by L (1 - cos theta_0) (3.0, 3.4, 6.3 mm). Each tyre's standstill spring,
-// preloaded where the patch stopped sliding (the hold deflection, docs/vehicle.md), takes its contact's share of
-// that displacement: the front tyres end pushing back and the rear ones forward, a self-equilibrated wind-up of
-// +-1.4 kN (mid_sedan) and +-2.45 kN (suv). Predicted from the contacts' displacements, the friction curve and one
-// common preload fixed by the balance of forces: each tyre within 1.6 % (mid_sedan -1328, -1429, 1409, 1350 N
-// against -1336, -1450, 1427, 1358 N), the preload within 3.5 % of the hold deflection (4.35 against 4.20 mm).
-namespace {
-void check_windup(const std::string& preset) {
-  {  // one preset
+// What the held tyres keep after rest (issue 15 item 4). The body pitches back from the stop's dive theta_0 (0.049,
+// 0.050, 0.067 rad: compact_car, mid_sedan, suv) with every wheel held. The contact points keep the design
+// wheelbase and track whatever the body's pitch and roll (engine/vehicle `contact_arm`: the in-plane offsets turn
+// with the yaw alone), so the pitch-back moves the four contacts alike, and the rocking relaxes the tyres through
+// that common displacement. Until session 11 the contacts were body points at ground level: their wheelbase grew by
+// L (1 - cos theta_0) (3.0, 3.4, 6.3 mm) in the pitch-back, and each held tyre kept a self-equilibrated wind-up of
+// 15-55 % of its load (front pushing back, rear forward), different left and right as the brakes' releases were
+// taken one wheel after the other (engine/brakes `release_circuit`).
+TEST_CASE("Coming to rest: wheelbase and track unchanged through the pitch-back, the held tyres end unloaded, left "
+          "and right alike") {
+  for (const std::string preset : {"compact_car", "mid_sedan", "suv"}) {
     CAPTURE(preset);
     Model model;
-    const RestRun rr = run_to_rest(preset, 3.5, &model);
+    const RestRun rr = run_to_rest(preset, 2.0, &model);
     const VehicleResults& r = rr.run.vehicles[0];
-    size_t i = rr.rest;
-    while (i + 1 < r.samples.size() && r.samples[i].t_s < r.samples[rr.rest].t_s + 3.0) ++i;
-    const Sample &s0 = r.samples[rr.rest], &s = r.samples[i];
+    const Sample &s0 = r.samples[rr.rest], &s = r.samples.back();  // rest and about 5 s later
     const VehicleParams& p = model.vehicles[0].params();
-    const auto surface = read_json(source_path("assets/surfaces.json"))["surfaces"]["dry_asphalt"];
-    const SurfaceFriction f{surface["mu_long_peak"].get<double>(), surface["mu_long_slide"].get<double>(),
-                            surface["mu_lat_peak"].get<double>(), surface["mu_lat_slide"].get<double>(),
-                            surface["slip_peak"].get<double>()};
-    const TyreCurves curves = tyre_curves(f);
-    // Deflection per unit normalised slip, and the hold deflection (the rising branch's point at mu_slide).
-    const double scale = p.relaxation_length_long_m * f.slip_peak, hold = curves.lon_rho_slide_hold * scale;
     const double L = p.cg_to_front_axle_m + p.cg_to_rear_axle_m;
     const auto wheelbase = [](const Sample& x) {
       return 0.5 * ((x.w[kFL].x_m - x.w[kRL].x_m) + (x.w[kFR].x_m - x.w[kRR].x_m));
     };
-    CHECK(std::abs(s.pitch_rad) < 1e-3);  // settled
-    const double grown = wheelbase(s) - wheelbase(s0), geometric = L * (std::cos(s.pitch_rad) - std::cos(s0.pitch_rad));
-    CHECK(grown == doctest::Approx(geometric).epsilon(0.01));
-    // Held wheels: each deflection moved with its contact since rest, from a preload common to the four tyres (they
-    // stopped sliding together); the preload is where the forces balance (bisection), to compare with the hold.
-    const auto predicted = [&](int w, double preload) {
-      const double rho = (preload + s.w[w].x_m - s0.w[w].x_m) / scale;
-      return -s.w[w].fz_N * (rho >= 0 ? curves.lon.value(rho) : -curves.lon.value(rho));
-    };
-    const auto balance = [&](double preload) {
-      double sum = 0;
-      for (int w = 0; w < kWheels; ++w) sum += predicted(w, preload);
-      return sum;
-    };
-    double lo = 0, hi = 3 * hold;
-    for (int it = 0; it < 60; ++it) (balance(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
-    const double preload = 0.5 * (lo + hi);
-    CHECK(preload == doctest::Approx(hold).epsilon(0.05));
-    double sum = 0, weight = 0;
+    const auto track = [](const Sample& x) { return 0.5 * ((x.w[kFL].y_m - x.w[kFR].y_m) + (x.w[kRL].y_m - x.w[kRR].y_m)); };
+    REQUIRE(s0.pitch_rad > 0.04);           // the stop's dive ...
+    REQUIRE(std::abs(s.pitch_rad) < 1e-3);  // ... has settled
+    const double grown = wheelbase(s) - wheelbase(s0), body_points = L * (1 - std::cos(s0.pitch_rad));
+    MESSAGE(preset << ": pitch at rest " << s0.pitch_rad << " rad, wheelbase grown " << grown * 1e3
+                   << " mm (body points at ground level: " << body_points * 1e3 << " mm)");
+    CHECK(std::abs(grown) < 0.01 * body_points);
+    CHECK(std::abs(track(s) - track(s0)) < 1e-5);
     for (int w = 0; w < kWheels; ++w) {
       CAPTURE(w);
-      const double pred = predicted(w, preload);
-      MESSAGE(preset << " " << std::string(kWheelNames[w]) << ": contact moved " << (s.w[w].x_m - s0.w[w].x_m) * 1e3
-                     << " mm, fx " << s.w[w].fx_N << " N, predicted " << pred << " N, load " << s.w[w].fz_N << " N");
-      CHECK(s.w[w].fx_N == doctest::Approx(pred).epsilon(0.03));
-      CHECK(s.w[w].fx_N * (w < 2 ? -1 : 1) > 0.25 * s.w[w].fz_N);  // front pushing back, rear forward
-      sum += s.w[w].fx_N, weight += s.w[w].fz_N;
+      MESSAGE(preset << " " << std::string(kWheelNames[w]) << ": fx " << s.w[w].fx_N << " N, fy " << s.w[w].fy_N << " N, load "
+                     << s.w[w].fz_N << " N");
+      CHECK(std::hypot(s.w[w].fx_N, s.w[w].fy_N) < 0.001 * s.w[w].fz_N);
     }
-    CHECK(std::abs(sum) < 0.005 * weight);  // self-equilibrated
-    MESSAGE(preset << ": common preload " << preload * 1e3 << " mm, hold deflection " << hold * 1e3 << " mm");
-    MESSAGE(preset << ": pitch at rest " << s0.pitch_rad << " rad, wheelbase grown " << grown * 1e3 << " mm, L (1 - cos) "
-                   << geometric * 1e3 << " mm");
+    for (int k = 0; k < 2; ++k) {  // a mirror-symmetric stop stays so
+      CHECK(s.w[2 * k].fx_N == doctest::Approx(s.w[2 * k + 1].fx_N).epsilon(1e-6));
+      CHECK(std::abs(s.w[2 * k].x_m - s.w[2 * k + 1].x_m) < 1e-6);
+    }
+  }
+}
+
+namespace {
+// One second after the first standstill: every tyre's horizontal force under 2 % of its load, left as right.
+void check_one_second_after_rest(const std::string& preset) {
+  CAPTURE(preset);
+  const RestRun rr = run_to_rest(preset);
+  const VehicleResults& r = rr.run.vehicles[0];
+  size_t i = rr.rest;
+  while (i + 1 < r.samples.size() && r.samples[i].t_s < r.samples[rr.rest].t_s + 1.0) ++i;
+  const Sample& s = r.samples[i];
+  for (int w = 0; w < kWheels; ++w) {
+    CAPTURE(w);
+    CHECK(std::hypot(s.w[w].fx_N, s.w[w].fy_N) < 0.02 * s.w[w].fz_N);
+  }
+  for (int k = 0; k < 2; ++k) {  // left and right alike
+    const WheelSample &l = s.w[2 * k], &rt = s.w[2 * k + 1];
+    CHECK(std::abs(l.fx_N - rt.fx_N) < 0.02 * l.fz_N);
+    CHECK(std::abs(l.x_m - rt.x_m) < 0.002);
   }
 }
 }  // namespace
 
-// should_fail: the prediction needs a mirror-symmetric stop (the tyres stop at one deflection), and since the
-// hydraulic clock of session 9 no preset's ABS stop is: the second front wheel's release flow sees the accumulator
-// already filled by the first in the same sub-step (engine/brakes/brakes.cpp release_step), and the ABS's threshold
-// decisions amplify the 4e-6 bar into different deflections at rest (mid_sedan fr -1163 N against -1290 N predicted,
-// suv fl -2558 N against -2707 N; before the clock mid_sedan and suv were symmetric and within 1.6 %). With one
-// accumulator pressure per sub-step the stop is symmetric to the printed digits, but the prediction is then 4.4 %
-// off (mid_sedan) and the ABS on ice cycled 3.86-3.99 times per second (test above: at least 4) with the
-// controller of session 9. With the session-10 cycle compact_car and mid_sedan are within 1.5 %, the suv is not
-// (2.6 kN held against 33 N predicted), and the ABS rig then locks an ice wheel (docs/brakes.md section 5). The
-// geometric part (L (1 - cos theta)) holds for every preset.
-TEST_CASE("Coming to rest: the force held tyres keep is the wind-up of the pitch-back, L (1 - cos theta) between "
-          "the axles" * doctest::should_fail()) {
-  for (const char* preset : {"compact_car", "mid_sedan", "suv"}) check_windup(preset);
-}
-
-// Known gap (issue 15 item 4, open): one second after rest the tyres keep 15-55 % of their load, the wind-up above
-// (compact_car: -466, -1067, 949, 581 N on loads of 3270/2234 N). No local physical relaxation removes it and still
-// holds a car on a 5 % slope without creep (test_vehicle 6): what the wind-up and a slope hold differ in is only
-// that one is self-equilibrated. What would reduce it: a smaller dive (anti-dive kinematics), a wheel path that
-// keeps the wheelbase as the body pitches, the suspension's fore-aft compliance in series with a standstill tyre
-// spring as soft as a carcass (358 kN/m against the model's 1.2 MN/m at zero slip); these two together still
-// leave 10-15 % of the load. Left and right differ in compact_car (and by 2.3 % of the load in mid_sedan) because the brakes break
-// the mirror symmetry: the first ABS release step (0.396 s) gives the front wheels pressures 4e-6 apart, as the
-// second wheel's release flow sees the circuit's accumulator already filled by the first (engine/brakes
-// release_step); with the accumulator pressure of the sub-step's start for both, the compact stop stays symmetric
-// to the last printed digit (fx -1235/-1235, 1223/1223 N) but the ABS cycles move (one test_abs check and the
-// 4-releases-per-second check of two wheels above fail then). should_fail; the marker must go the day it passes.
 TEST_CASE("Coming to rest: one second after rest every tyre's horizontal force under 2 % of its load, left and right "
-          "alike" * doctest::should_fail()) {
-  for (const std::string preset : {"compact_car", "mid_sedan", "suv"}) {
-    CAPTURE(preset);
-    const RestRun rr = run_to_rest(preset);
-    const VehicleResults& r = rr.run.vehicles[0];
-    const int rest = rr.rest;
-    size_t i = rest;
-    while (i + 1 < r.samples.size() && r.samples[i].t_s < r.samples[rest].t_s + 1.0) ++i;
-    const Sample& s = r.samples[i];
-    for (int w = 0; w < kWheels; ++w) {
-      CAPTURE(w);
-      CHECK(std::hypot(s.w[w].fx_N, s.w[w].fy_N) < 0.02 * s.w[w].fz_N);
-    }
-    for (int k = 0; k < 2; ++k) {  // left and right alike
-      const WheelSample &l = s.w[2 * k], &rt = s.w[2 * k + 1];
-      CHECK(std::abs(l.fx_N - rt.fx_N) < 0.02 * l.fz_N);
-      CHECK(std::abs(l.x_m - rt.x_m) < 0.002);
-    }
-  }
+          "alike") {
+  for (const char* preset : {"compact_car", "mid_sedan"}) check_one_second_after_rest(preset);
 }
 
+// Known gap (issue 15 item 4): one second after rest the suv's body still rocks on its held tyres (pitch mode about
+// 1.2 Hz at a damping ratio near 0.25, from its 0.067 rad dive, the largest of the presets), and the tyres carry
+// that rocking: 3.1 % of their loads front and rear (no wind-up is left: 2 s later under 0.1 %, test
+// above). What would meet it: a smaller dive (anti-dive kinematics; real cars pitch about 1-1.5 degrees at 1 g) or
+// better-damped body modes. should_fail: the suite flags the day it passes.
+TEST_CASE("Coming to rest: one second after rest the suv's tyres carry under 2 % of their load" *
+          doctest::should_fail()) {
+  check_one_second_after_rest("suv");
+}

@@ -169,7 +169,7 @@ ordered_json rail_case(double speed_kmh, double heading_deg) {
   return j;
 }
 
-ReconstructOptions two_unknown_budget() { return small_budget(0, Budget{16, 18, 5, 6, 2}); }
+ReconstructOptions two_unknown_budget() { return small_budget(0, Budget{24, 24, 5, 6, 2}); }
 
 }  // namespace
 
@@ -343,15 +343,18 @@ TEST_CASE("two vehicles: both known speeds lie in their intervals; delta-V in th
   CHECK(rec.objective < 4.0);
   for (const EvidenceResidual& r : rec.residuals) CHECK(r.found);
   // Momentum: the fitted collision's delta-V in the inverse ratio of the masses, and its pre-impact speeds those
-  // of the fitted run just before first contact.
+  // of the fitted run just before first contact: extrapolated to the contact from 20 and 40 ms before it (50 Hz
+  // samples; a braking car loses 2 % of its speed in 20 ms).
   REQUIRE(!rec.best.collisions.empty());
   const Collision& fitted = rec.best.collisions.front();
   const double m1 = m.vehicles[0].vehicle_model.params.total_mass_kg();
   const double m2 = m.vehicles[1].vehicle_model.params.total_mass_kg();
   CHECK(fitted.delta_v_mps[0] / fitted.delta_v_mps[1] == doctest::Approx(m2 / m1).epsilon(0.01));
-  for (size_t k = 0; k < 2; ++k)
-    CHECK(fitted.v_pre_mps[k].norm() ==
-          doctest::Approx(interpolate(rec.best.vehicles[k].samples, fitted.t_s - 0.02).speed_mps).epsilon(0.02));
+  for (size_t k = 0; k < 2; ++k) {
+    const double v20 = interpolate(rec.best.vehicles[k].samples, fitted.t_s - 0.02).speed_mps;
+    const double v40 = interpolate(rec.best.vehicles[k].samples, fitted.t_s - 0.04).speed_mps;
+    CHECK(fitted.v_pre_mps[k].norm() == doctest::Approx(2 * v20 - v40).epsilon(0.02));
+  }
 }
 
 TEST_CASE("evidence names its vehicle: an unknown name is a one-line error naming the pointer") {

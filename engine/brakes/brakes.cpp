@@ -174,18 +174,28 @@ double accumulator_pressure(const AbsParams& a, double volume) {
   return a.accumulator_preload_Pa + a.accumulator_stiffness_Pa_per_m3 * volume + 1e16 * over;
 }
 
-// Release path: wheel cylinder to the circuit's low-pressure accumulator, linearised implicitly in the drop.
-void release_step(const BrakeModel& m, BrakeState& s, int w, double h) {
+// Release paths of circuit c: wheel cylinders to the low-pressure accumulator, each flow linearised implicitly in
+// its wheel's pressure drop, all against the accumulator's pressure at the sub-step's start (a wheel taken after
+// another must not see the accumulator the first has just filled, or a mirror-symmetric stop does not stay so).
+// A full accumulator takes no more: its piston is at the stop, so the flows shrink to what fits.
+void release_circuit(const BrakeModel& m, BrakeState& s, int c, double h) {
   const BrakeParams& bp = m.params;
-  const int c = m.circuit_of[w];
   const double p_acc = accumulator_pressure(bp.abs, s.accumulator_m3[c]);
-  const double dp = s.p_wheel[w] - p_acc;
-  if (dp <= 0.0) return;  // the accumulator's check valve
-  const double g = orifice_conductance(bp.abs.discharge_coeff * bp.abs.outlet_area_m2, bp.fluid.density_kg_m3, dp);
-  const double c_wheel = caliper_compliance(bp.fluid, bp.calipers[w], s.p_wheel[w]);
-  const double q = g * dp / (1.0 + h * g / c_wheel);
-  s.uptake_m3[w] -= h * q;
-  s.accumulator_m3[c] += h * q;
+  PerWheel<double> q{};
+  double total = 0.0;
+  for (int w = 0; w < kWheels; ++w) {
+    const double dp = s.p_wheel[w] - p_acc;
+    if (m.circuit_of[w] != c || valve_mode(bp, s, w) != kAbsRelease || dp <= 0.0) continue;  // check valve
+    const double g = orifice_conductance(bp.abs.discharge_coeff * bp.abs.outlet_area_m2, bp.fluid.density_kg_m3, dp);
+    const double c_wheel = caliper_compliance(bp.fluid, bp.calipers[w], s.p_wheel[w]);
+    q[w] = g * dp / (1.0 + h * g / c_wheel);
+    total += h * q[w];
+  }
+  if (total <= 0.0) return;
+  const double room = std::max(0.0, bp.abs.accumulator_capacity_m3 - s.accumulator_m3[c]);
+  const double fits = total > room ? room / total : 1.0;
+  for (int w = 0; w < kWheels; ++w) s.uptake_m3[w] -= h * q[w] * fits;
+  s.accumulator_m3[c] += total * fits;
 }
 
 // Return pump: empties the accumulator back into the circuit (line end for distributed, cavity for lumped).
@@ -279,8 +289,8 @@ void substep(const BrakeModel& m, BrakeState& s, double push_N, double h) {
       s.lines[w].lumped_flow = q_out[w];
       s.uptake_m3[w] += h * q_out[w];
     }
-    if (valve_mode(bp, s, w) == kAbsRelease) release_step(m, s, w, h);
   }
+  for (int c = 0; c < 2; ++c) release_circuit(m, s, c, h);
   pump_step(m, s, h);
   for (int w = 0; w < kWheels; ++w) {
     if (bp.distributed_lines) update_line_pressures(bp, m.lines[w], s.lines[w]);
@@ -298,8 +308,9 @@ double fastest_wheel_speed(const BrakeInputs& in) {
 
 // The controller wakes up with the wheels rolling freely: its estimate starts at their speed.
 void abs_wake(const BrakeParams& bp, BrakeState& s, const BrakeInputs& in) {
-  if (s.v_ref >= 0.0) return;
-  s.v_ref = bp.abs.true_reference ? in.true_speed_mps : fastest_wheel_speed(in);
+  if (s.ref.v_mps >= 0.0) return;
+  s.ref.v_mps = bp.abs.true_reference ? in.true_speed_mps : fastest_wheel_speed(in);
+  s.ref.decel_mps2 = bp.abs.ref_decel_max_mps2 / bp.abs.ref_decel_factor;  // nothing learned yet: the physical bound
   const PerWheel<double> omega = abs_control_speeds(bp.abs, in.omega_radps);
   for (int w = 0; w < kWheels; ++w) s.abs[w].omega_prev = omega[w];
 }
@@ -307,17 +318,20 @@ void abs_wake(const BrakeParams& bp, BrakeState& s, const BrakeInputs& in) {
 // One controller tick (every control period), on the wheel speeds of the vehicle step it falls in.
 void abs_tick_all(const BrakeParams& bp, BrakeState& s, const BrakeInputs& in, double period) {
   const AbsParams& a = bp.abs;
-  s.v_ref = a.true_reference ? in.true_speed_mps : abs_reference_speed(a, s.v_ref, fastest_wheel_speed(in), period);
+  if (a.true_reference)
+    s.ref.v_mps = in.true_speed_mps;
+  else
+    abs_reference_update(a, s.ref, fastest_wheel_speed(in), period, s.abs_engaged);
   if (!a.enabled) {
     s.valve.fill(kAbsApply);
     return;
   }
   const PerWheel<double> omega = abs_control_speeds(a, in.omega_radps);
   for (int w = 0; w < kWheels; ++w) {
-    abs_tick(a, s.abs[w], s.v_ref, omega[w], in.wheel_radius_m, period);
+    abs_tick(a, s.abs[w], s.ref.v_mps, omega[w], in.wheel_radius_m, period);
     s.abs_engaged = s.abs_engaged || s.abs[w].cycles > 0;
   }
-  abs_yaw_moment_delay(a, s.abs, s.p_wheel, s.v_ref, period, s.axle, s.valve);
+  abs_yaw_moment_delay(a, s.abs, s.p_wheel, s.ref.v_mps, period, s.axle, s.valve);
 }
 
 // Clock comparisons allow this fraction of a sub-step of round-off (k P against n dt_sub, steps x dt).
@@ -360,7 +374,7 @@ void write_outputs(const BrakeModel& m, const BrakeState& s, const BrakeInputs& 
   out.pedal_travel_m = at_t(s.before.x1, now.x1) * bp.pedal_ratio;
   out.probe_pressure_Pa = at_t(s.before.probe_p, now.probe_p);
   out.probe_velocity_mps = at_t(s.before.probe_v, now.probe_v);
-  out.reference_speed_mps = s.v_ref;
+  out.reference_speed_mps = s.ref.v_mps;
   for (int w = 0; w < kWheels; ++w) {
     const Caliper& c = bp.calipers[w];
     const double p = at_t(s.before.p_wheel[w], now.p_wheel[w]);
@@ -368,7 +382,7 @@ void write_outputs(const BrakeModel& m, const BrakeState& s, const BrakeInputs& 
     out.p_wheel_Pa[w] = p;
     out.torque_capacity_Nm[w] = pads_on ? 2.0 * c.pad_mu * std::max(0.0, p) * c.piston_area_m2 * c.effective_radius_m : 0.0;
     out.abs_mode[w] = valve_mode(bp, s, w);
-    out.slip[w] = abs_slip(bp.abs, s.v_ref, in.omega_radps[w], in.wheel_radius_m);
+    out.slip[w] = abs_slip(bp.abs, s.ref.v_mps, in.omega_radps[w], in.wheel_radius_m);
   }
 }
 
@@ -376,7 +390,6 @@ void write_outputs(const BrakeModel& m, const BrakeState& s, const BrakeInputs& 
 
 void brakes_init(const BrakeModel& m, BrakeState& s) {
   s = BrakeState{};
-  s.v_ref = -1.0;
   for (int w = 0; w < kWheels; ++w) {
     const LineGrid& g = m.lines[w];
     LineState& ls = s.lines[w];

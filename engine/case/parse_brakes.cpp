@@ -48,6 +48,8 @@ const Key<AbsParams> kAbsDetectionKeys[] = {
     {"accel_high_threshold_mps2", {0.0, 500.0}, 1.0, &AbsParams::accel_high_threshold_mps2},
     {"accel_high_slip_max", {0.0, 0.5}, 1.0, &AbsParams::accel_high_slip_max},
     {"reference_decel_max_mps2", {1.0, 30.0}, 1.0, &AbsParams::ref_decel_max_mps2},
+    {"reference_decel_factor", {1.0, 10.0}, 1.0, &AbsParams::ref_decel_factor},
+    {"reference_decel_memory_s", {0.01, 5.0}, 1.0, &AbsParams::ref_decel_memory_s},
     {"reference_accel_max_mps2", {0.1, 30.0}, 1.0, &AbsParams::ref_accel_max_mps2},
 };
 const Key<AbsParams> kAbsModulatorKeys[] = {

@@ -251,6 +251,21 @@ double end_stops(const VehicleParams& p, const VehicleDerived& d, int w, double 
          stop_force(rebound, p.rebound_stop_stiffness_N_per_m, kStopProgression_m);
 }
 
+// The contact point's horizontal offset from the CG: the point h below the CG along the body's z axis (`drop`: the
+// lever of the load transfer) plus the axle's position and half-track turned by the yaw alone (`plan`), so that
+// wheelbase and track stay at their design values as the body pitches and rolls. With both in the body frame the
+// wheelbase shrank by L (1 - cos theta) in a dive and grew back after the stop, which every held tyre then carried as
+// a wind-up of 15-55 % of its load (docs/vehicle.md, "Coming to rest").
+struct ContactArm {
+  Vec3 drop, plan;
+  Vec3 offset() const { return Vec3(drop.x() + plan.x(), drop.y() + plan.y(), drop.z()); }
+};
+
+ContactArm contact_arm(const VehicleDerived& d, const Mat3& R, const Trig& t, int w) {
+  const Vec3& s = d.s_node[w];
+  return {s.z() * R.col(2), Vec3(t.cy * s.x() - t.sy * s.y(), t.sy * s.x() + t.cy * s.y(), 0)};
+}
+
 // Working values of one derivative evaluation, handed from stage to stage.
 struct Work {
   Vec3 pos, v, om;  // CG position, velocity and angular velocity, world
@@ -258,19 +273,29 @@ struct Work {
   Mat3 R, AinvB, S_inv;  // body to world; the body block's A^-1 B and Schur complement inverse
   Vec6 Q = Vec6::Zero();                 // generalized forces on the body's (v, w)
   std::array<double, 2> q_az{}, q_ar{};  // on each axle's height and roll angle
-  PerWheel<Vec3> r_node, r_top;          // contact point and suspension top (one wheel radius above it), world
+  PerWheel<Vec3> r_node, r_top;          // wheel node's body point and suspension top (a wheel radius above), world
+  PerWheel<ContactArm> arm;              // where the tyre's horizontal force acts
   PerWheel<Vec3> vh;                     // horizontal velocity of the contact point
   PerWheel<double> z_end, z_end_rate, len_rate{};  // axle end under the wheel; suspension length rate
   PerWheel<Vec3> e1, e2;                 // wheel frame on the road's tangent plane
   PerWheel<double> Ft{}, rr{};           // tyre radial force; rolling resistance per unit load
   PerWheel<TyreSlip> ts;
   PerWheel<const TyreCurves*> curves{};
+  Vec3 yaw_gain;    // d(yaw)/dt = yaw_gain . om
+  double yaw_rate;  // d(yaw)/dt
   explicit Work(const StateIn& q)
       : pos(q.body.position()), v(q.body.velocity()), om(q.body.angular_velocity()),
-        tr(q.body.roll, q.body.pitch, q.body.yaw), R(rotation(tr)) {}
+        tr(q.body.roll, q.body.pitch, q.body.yaw), R(rotation(tr)),
+        yaw_gain(tr.sp / tr.cp * tr.cy, tr.sp / tr.cp * tr.sy, 1.0), yaw_rate(yaw_gain.dot(om)) {}
   void add_force(const Vec3& F, const Vec3& r) {
     Q.head<3>() += F;
     Q.tail<3>() += r.cross(F);
+  }
+  // A horizontal force at a contact point: the yaw moment of `plan` works through the yaw rate, which is
+  // yaw_gain . w (ZYX angles: yaw' = w_z + tan(pitch) (cos(yaw) w_x + sin(yaw) w_y)).
+  void add_tyre_force(const Vec3& F, const ContactArm& arm) {
+    add_force(F, arm.drop);
+    Q.tail<3>() += (arm.plan.x() * F.y() - arm.plan.y() * F.x()) * yaw_gain;
   }
 };
 
@@ -306,6 +331,7 @@ void suspension(const Ctx& c, const StateIn& q, Work& k, Eval& ev) {
     const double s = side_of(w), ht = d.half_track[a];
     k.r_node[w] = k.R * d.s_node[w];
     k.r_top[w] = k.r_node[w] + p.wheel_radius_m * k.R.col(2);
+    k.arm[w] = contact_arm(d, k.R, k.tr, w);
     const Vec3& ra = k.r_top[w];
     const double z_top = k.pos.z() + ra.z(), z_top_rate = k.v.z() + (k.om.x() * ra.y() - k.om.y() * ra.x());
     k.z_end[w] = q.axle[a].z + s * ht * q.axle[a].roll;
@@ -335,7 +361,7 @@ void suspension(const Ctx& c, const StateIn& q, Work& k, Eval& ev) {
 // divisions and square roots that the processor overlaps.
 bool wheel_grounds(const Ctx& c, const StateIn& q, const Work& k, Eval& ev) {
   for (int w = 0; w < kWheels; ++w) {
-    const Vec3& rn = k.r_node[w];
+    const Vec3 rn = k.arm[w].offset();
     WheelEval& we = ev.w[w];
     if (!wheel_ground(c, w, k.pos.x() + rn.x(), k.pos.y() + rn.y(), k.tr.cy, k.tr.sy, we.ground,
                       ev.grounds ? &(*ev.grounds)[w] : nullptr)) {
@@ -354,10 +380,11 @@ void tyre_radial(const Ctx& c, const StateIn& q, Work& k, Eval& ev, const Rates&
     WheelEval& we = ev.w[w];
     const int a = axle_of(w);
     const double s = side_of(w), ht = c.d.half_track[a];
-    const Vec3& rn = k.r_node[w];
+    const ContactArm& arm = k.arm[w];
+    const Vec3 rn = arm.offset();
     const Vec3& n = we.ground.normal;
     Vec3& vh = k.vh[w];
-    vh = k.v + k.om.cross(rn);
+    vh = k.v + k.om.cross(arm.drop) + k.yaw_rate * Vec3(-arm.plan.y(), arm.plan.x(), 0);
     vh.z() = 0;
     we.xi_rate = -(n.x() * vh.x() + n.y() * vh.y()) / n.z();
     we.gap = q.wheel[w].node_z - we.ground.z;
@@ -446,7 +473,7 @@ void tyre_loads(const Ctx& c, const StateIn& q, Work& k, Eval& ev, const Rates& 
       we.fy = we.normal * fy;
       Vec3 Fr = we.normal * (n + fxt * k.e1[w] + fy * k.e2[w]);
       Fr.z() = 0;  // the vertical part is the constraint reaction on the node itself
-      k.add_force(Fr, k.r_node[w]);
+      k.add_tyre_force(Fr, k.arm[w]);
       dq.wheel[w].node_rate = 0;
     } else {
       dq.wheel[w].node_rate = -k.Ft[w] * c.d.inv_wheel_mass - c.d.g;
@@ -713,9 +740,10 @@ void initial_pose(const VehicleModel& m, const VehicleEnv& env, const VehicleSta
   q.body.yaw = start.heading_rad;
   PerWheel<TerrainSample> ground;
   const auto sample_all = [&]() {
-    const Mat3 R = rotation(Trig(q.body.roll, q.body.pitch, q.body.yaw));
+    const Trig t(q.body.roll, q.body.pitch, q.body.yaw);
+    const Mat3 R = rotation(t);
     for (int w = 0; w < kWheels; ++w) {
-      const Vec3 r = R * m.derived.s_node[w];
+      const Vec3 r = contact_arm(m.derived, R, t, w).offset();
       if (!env.terrain->sample(q.body.x + r.x(), q.body.y + r.y(), ground[w])) no_ground_at_init(w);
     }
   };

@@ -23,6 +23,11 @@ struct AbsParams {
   double accel_high_threshold_mps2 = 16.0, accel_high_slip_max = 0.01;
   double release_min_dv_mps = 1.0;  // release also needs v_ref - wR above this (low-speed slip is tread rate)
   double ref_decel_max_mps2 = 11.0;  // bounded slope of the reference-speed estimate
+  // The slope is learned as well: once the controller has cycled, the estimate never falls faster than
+  // ref_decel_factor times the deceleration it has itself followed over about ref_decel_memory_s (on ice, four
+  // wheels slipping together would otherwise pull it down at ref_decel_max, ten times the car's deceleration, and
+  // the slip they show would vanish). Before the first cycle only ref_decel_max holds: the estimate is learning.
+  double ref_decel_factor = 1.5, ref_decel_memory_s = 0.3;
   double ref_accel_max_mps2 = 5.0;
   double min_speed_mps = 1.5;        // control off below this reference speed
   double pulse_apply_s = 0.004, pulse_hold_s = 0.016;  // stepped reapply after the first cycle
@@ -54,8 +59,15 @@ struct AbsAxleState {
   double front_margin_Pa = 0;   // how far above it the other front wheel may build up
 };
 
-// Reference speed with a bounded slope, from the fastest wheel (or the true speed if so configured).
-double abs_reference_speed(const AbsParams& a, double v_prev, double v_candidate, double elapsed_s);
+// The controller's estimate of the vehicle speed: v_mps, and the deceleration it has recently followed.
+struct AbsReference {
+  double v_mps = -1.0;  // < 0 before the controller wakes
+  double decel_mps2 = 0.0;
+};
+
+// The reference speed after elapsed_s, following the fastest wheel with a slope bounded by ref_decel_max and, once
+// the controller has cycled, by the deceleration learned while it followed (AbsParams).
+void abs_reference_update(const AbsParams& a, AbsReference& ref, double v_candidate, double elapsed_s, bool cycled);
 
 // Slip of eq. (9), 0 when the reference speed is below the control threshold.
 double abs_slip(const AbsParams& a, double v_ref, double omega, double radius);

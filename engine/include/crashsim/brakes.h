@@ -158,7 +158,7 @@ struct BrakeState {
   PerWheel<AbsChannel> abs;
   AbsAxleState axle;
   PerWheel<int> valve{};                 // valve command after the axle coordination (AbsMode)
-  double v_ref = 0;
+  AbsReference ref;
   bool abs_engaged = false;
 };
 

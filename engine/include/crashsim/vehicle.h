@@ -221,7 +221,7 @@ struct VehicleDerived {
   double g = kGravity, L = 2.5;  // gravity, wheelbase
   std::array<double, 2> axle_x{}, half_track{}, spring_free_len{}, static_tyre_defl{};
   std::array<double, 2> half_footprint{};  // half the tyre's contact length at static load
-  PerWheel<Vec3> s_node;  // body-frame vectors from the CG to the contact points (suspension tops: + R z)
+  PerWheel<Vec3> s_node;  // body-frame vectors from the CG to the wheel nodes (suspension tops: + R z)
   std::array<Vec3, 2> s_axle;
   double fz_nominal = 1.0;
   double spin_mass_per_load = 0;  // I / (R^2 F_z0): the wheel's spin inertia seen at the contact, per unit load
