@@ -43,8 +43,8 @@ TEST_CASE("Burckhardt fit passes through the surface's peak and sliding values")
 TEST_CASE("reference speed follows the fastest wheel with a bounded slope") {
   AbsParams a;
   const auto after = [&a](double v_candidate, double decel_mps2, bool cycled = true) {
-    AbsReference r{20.0, decel_mps2};
-    abs_reference_update(a, r, v_candidate, 0.01, cycled);
+    AbsReference r{20.0, decel_mps2, cycled};
+    abs_reference_update(a, r, v_candidate, 0.01);
     return r.v_mps;
   };
   CHECK(after(10.0, 100.0) == doctest::Approx(20.0 - a.ref_decel_max_mps2 * 0.01));
@@ -57,16 +57,16 @@ TEST_CASE("reference speed follows the fastest wheel with a bounded slope") {
 TEST_CASE("the reference speed learns the deceleration it follows: four wheels slipping together on ice") {
   AbsParams a;
   const double P = a.control_period_s, decel = 1.0;  // the car on ice
-  AbsReference r{20.0, a.ref_decel_max_mps2 / a.ref_decel_factor};
+  AbsReference r{20.0, a.ref_decel_max_mps2 / a.ref_decel_factor, true};
   double v = 20.0;
-  for (int k = 0; k < 2500; ++k) abs_reference_update(a, r, v -= decel * P, P, true);  // 5 s following the wheels
+  for (int k = 0; k < 2500; ++k) abs_reference_update(a, r, v -= decel * P, P);  // 5 s following the wheels
   CHECK(r.decel_mps2 == doctest::Approx(decel).epsilon(1e-6));
   // Then every wheel slips (all at 0.7 of the car's speed) for T = 0.2 s, a release's length on ice: the estimate
   // falls at m d with m the factor and d its learned deceleration, which creeps up as d' = (m - 1) d / tau, so it
   // falls by m d0 tau / (m - 1) (e^((m - 1) T / tau) - 1) = 0.356 m/s (the car: 0.2) and still shows the wheels'
   // slip; at ref_decel_max it would fall by 2.2 m/s.
   const double v0 = r.v_mps, m = a.ref_decel_factor, tau = a.ref_decel_memory_s, T = 0.2;
-  for (int k = 0; k < 100; ++k) abs_reference_update(a, r, 0.7 * (v -= decel * P), P, true);
+  for (int k = 0; k < 100; ++k) abs_reference_update(a, r, 0.7 * (v -= decel * P), P);
   CHECK(v0 - r.v_mps == doctest::Approx(m * decel * tau / (m - 1) * std::expm1((m - 1) * T / tau)).epsilon(0.02));
   CHECK(1 - 0.7 * v / r.v_mps > 0.29);
 }

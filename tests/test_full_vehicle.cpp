@@ -206,9 +206,9 @@ TEST_CASE("ABS from 100 km/h, dry, wet and ice: no locks, slip and cycling bound
 // Issue 15. The hydraulics run on their own clock (control period / k, whatever dt) and the controller ticks at
 // t = k P, so the brakes' discretisation does not move with dt; what remains is the threshold decisions: from one
 // step to the next a hold or a release flips by a tick, and the stop scatters by about +-0.3 % with no trend down
-// to 0.1 ms (session 11, compact_car dry: 36.46, 36.59, 36.72, 36.66, 36.59 m at 0.25, 0.2, 0.167, 0.125, 0.1 ms).
-// Below that the decisions settle (0.0625 and 0.03125 ms within 0.1 %), so the reference is the 0.03125 ms run;
-// a single 0.125 ms run is one draw from the scatter (+0.15 % off the settled value).
+// to 0.0625 ms (session 11, compact_car dry: 36.47, 36.58, 36.67, 36.58, 36.64 m at 0.25, 0.2, 0.125, 0.1,
+// 0.0625 ms). Below that the decisions settle (36.589 and 36.590 m at 0.03125 and 0.015625 ms), so the reference is
+// the 0.03125 ms run; a single 0.125 ms run is one draw from the scatter (+0.2 % off the settled value).
 TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 0.5 % of the settled stop") {
   // The brakes advance first and hand the vehicle the torque capacity; taking it at the start or the end of the
   // step would shift every ABS cycle by dt, a first-order error (2.8 % at 2 ms, 1.1 % at 1 ms); the mean of
@@ -216,7 +216,7 @@ TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 
   StopSetup c;
   c.dt_s = 3.125e-5;
   const double reference = stop_distance(run_stop(c));
-  c.dt_s = 6.25e-5;
+  c.dt_s = 1.5625e-5;
   CHECK(std::abs(stop_distance(run_stop(c)) - reference) < 0.001 * reference);
   for (double dt : {2e-3, 1e-3, 5e-4}) {
     CAPTURE(dt);

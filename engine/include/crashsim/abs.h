@@ -63,11 +63,12 @@ struct AbsAxleState {
 struct AbsReference {
   double v_mps = -1.0;  // < 0 before the controller wakes
   double decel_mps2 = 0.0;
+  bool cycled = false;  // a release in this brake application: the learned slope bounds the estimate
 };
 
 // The reference speed after elapsed_s, following the fastest wheel with a slope bounded by ref_decel_max and, once
-// the controller has cycled, by the deceleration learned while it followed (AbsParams).
-void abs_reference_update(const AbsParams& a, AbsReference& ref, double v_candidate, double elapsed_s, bool cycled);
+// the controller has cycled in this application (ref.cycled), by the deceleration it learned (AbsParams).
+void abs_reference_update(const AbsParams& a, AbsReference& ref, double v_candidate, double elapsed_s);
 
 // Slip of eq. (9), 0 when the reference speed is below the control threshold.
 double abs_slip(const AbsParams& a, double v_ref, double omega, double radius);
