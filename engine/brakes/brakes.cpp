@@ -60,12 +60,16 @@ void cavity_lumps(const BrakeModel& m, const BrakeState& s, int c, double& vol, 
 
 double min_gauge(const BrakeFluid& f) { return -0.98 * f.atmosphere_Pa; }
 
+// Linear (air-free) pressures p = strain x stiffness, floored. Restrict pointers let the compiler vectorise the
+// loop; each cell's arithmetic is the scalar one, so the bits are too.
+void linear_pressures(int n, double floor_p, const double* __restrict strain, const double* __restrict stiffness,
+                      double* __restrict p) {
+  for (int i = 0; i < n; ++i) p[i] = std::max(strain[i] * stiffness[i], floor_p);
+}
+
 void update_line_pressures(const BrakeParams& bp, const LineGrid& g, LineState& ls) {
   const double floor_p = min_gauge(bp.fluid);
-  if (bp.fluid.air_fraction <= 0.0) {  // linear: p = strain x stiffness
-    for (int i = 0; i < g.n; ++i) ls.p[i] = std::max(ls.strain[i] * g.stiffness[i], floor_p);
-    return;
-  }
+  if (bp.fluid.air_fraction <= 0.0) return linear_pressures(g.n, floor_p, ls.strain.data(), g.stiffness.data(), ls.p.data());
   for (int i = 0; i < g.n; ++i) {
     ls.p[i] = fluid_pressure(bp.fluid, g.compliance[i], ls.strain[i]);
     ls.z[i] = std::sqrt(bp.fluid.density_kg_m3 * effective_bulk_modulus(bp.fluid, g.compliance[i], ls.p[i]));
@@ -221,6 +225,31 @@ void special_face(const BrakeModel& m, LineState& ls, int w, int f, bool held) {
   ls.face_pr[f] = fc.pr;
 }
 
+// The exact linear acoustic Riemann solution at every interior face 1..n-1 of a line. Restrict pointers let the
+// compiler vectorise it (each face's arithmetic is the scalar one: same bits).
+void interior_faces(int n, double area, const double* __restrict p, const double* __restrict z,
+                    const double* __restrict v, double* __restrict flow, double* __restrict pl,
+                    double* __restrict pr) {
+  for (int f = 1; f < n; ++f) {
+    const double cl = p[f - 1] + z[f - 1] * v[f - 1], cr = p[f] - z[f] * v[f];
+    const double vf = (cl - cr) / (z[f - 1] + z[f]);
+    flow[f] = area * vf;
+    pl[f] = cl - z[f - 1] * vf;
+    pr[f] = cr + z[f] * vf;
+  }
+}
+
+// The cells' strain and velocity from their faces' flows and pressures, before friction (a loop the compiler
+// vectorises; each cell's arithmetic is the scalar one: same bits).
+void update_cells(int n, double h, const double* __restrict flow, const double* __restrict pl,
+                  const double* __restrict pr, const double* __restrict inv_volume,
+                  const double* __restrict inv_rho_dx, double* __restrict strain, double* __restrict v) {
+  for (int i = 0; i < n; ++i) {
+    strain[i] += h * (flow[i] - flow[i + 1]) * inv_volume[i];
+    v[i] += h * (pr[i] - pl[i + 1]) * inv_rho_dx[i];
+  }
+}
+
 // One Godunov sub-step of a distributed line (at Courant 1 the method of characteristics); face 0's flow comes
 // from the master solve.
 void line_step(const BrakeModel& m, BrakeState& s, int w, double h, double q0) {
@@ -234,13 +263,7 @@ void line_step(const BrakeModel& m, BrakeState& s, int w, double h, double q0) {
   double* v = ls.v.data();
   ls.flow[0] = q0;  // the master end (a wall when the line is isolated)
   ls.face_pr[0] = p[0] + z[0] * (q0 / g.area - v[0]);
-  for (int f = 1; f < n; ++f) {  // the exact linear acoustic Riemann solver at every interior face
-    const double cl = p[f - 1] + z[f - 1] * v[f - 1], cr = p[f] - z[f] * v[f];
-    const double vf = (cl - cr) / (z[f - 1] + z[f]);
-    ls.flow[f] = g.area * vf;
-    ls.face_pl[f] = cl - z[f - 1] * vf;
-    ls.face_pr[f] = cr + z[f] * vf;
-  }
+  interior_faces(n, g.area, p, z, v, ls.flow.data(), ls.face_pl.data(), ls.face_pr.data());
   if (g.pinch_face > 0) special_face(m, ls, w, g.pinch_face, held);
   if (held)
     for (int f = std::max(1, g.prescribed_cell); f <= std::min(n - 1, g.prescribed_cell + 1); ++f)
@@ -250,16 +273,13 @@ void line_step(const BrakeModel& m, BrakeState& s, int w, double h, double q0) {
   const Face fe = face_solve(p[n - 1], v[n - 1], z[n - 1], s.p_wheel[w], 0.0, 0.0, g.valve_beta, !open);
   ls.flow[n] = g.area * fe.v;
   ls.face_pl[n] = fe.pl;
+  update_cells(n, h, ls.flow.data(), ls.face_pl.data(), ls.face_pr.data(), g.inv_volume.data(), g.inv_rho_dx.data(),
+               ls.strain.data(), v);
   const double decay = 1.0 / (1.0 + h * g.laminar_rate);
-  for (int i = 0; i < n; ++i) {
-    const double e = ls.strain[i] + h * (ls.flow[i] - ls.flow[i + 1]) * g.inv_volume[i];
-    const double u = v[i] + h * (ls.face_pr[i] - ls.face_pl[i + 1]) * g.inv_rho_dx[i];
-    const double u_new = std::abs(u) < g.turbulent_speed
-                             ? u * decay
-                             : u / (1.0 + h * friction_rate(u, bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s));
-    ls.strain[i] = e;
-    v[i] = u_new;
-  }
+  for (int i = 0; i < n; ++i)  // wall friction: laminar decay, Blasius above Re 2300
+    v[i] = std::abs(v[i]) < g.turbulent_speed
+               ? v[i] * decay
+               : v[i] / (1.0 + h * friction_rate(v[i], bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s));
   if (held) {
     const int k = g.prescribed_cell;
     s.prescribed_m3 += (g.prescribed_strain - ls.strain[k]) / g.inv_volume[k];

@@ -32,7 +32,10 @@ GuardrailSet::GuardrailSet(std::vector<Guardrail> rails, std::vector<Vec2> conto
   if (contour_m.size() < 3 || contour_m.size() > static_cast<size_t>(kMaxContour))
     throw std::invalid_argument("guardrail contact: the contour needs 3 to 32 corners");
   const double zb = bumper_height_m - cg_height_m;
-  for (const Vec2& c : contour_m) contour_.emplace_back(c.x(), c.y(), zb);
+  for (const Vec2& c : contour_m) {
+    contour_.emplace_back(c.x(), c.y(), zb);
+    contour_extent_ = std::max(contour_extent_, contour_.back().cwiseAbs().maxCoeff());
+  }
 
   double max_half = 0.0, max_blend = 0.0;
   for (int r = 0; r < static_cast<int>(rails_.size()); ++r) {
@@ -133,6 +136,17 @@ int GuardrailSet::cell_of(const Vec2& p) const {
   const double fx = (p.x() - origin_.x()) / cell_, fy = (p.y() - origin_.y()) / cell_;
   if (!(fx >= 0.0 && fy >= 0.0 && fx < nx_ && fy < ny_)) return -1;
   return static_cast<int>(fy) * nx_ + static_cast<int>(fx);
+}
+
+// A broad phase: a corner outside the grid finds no segment (cell_of), and node_contacts' cell range, the outline's
+// box widened by the reach, is then empty too. |(R c)_x| <= (|R_x0| + |R_x1| + |R_x2|) max_j |c_j| bounds the
+// corners about the CG for any rotation; the margin of 1 mm covers the round-off of the corners and the divisions.
+bool GuardrailSet::beyond_grid(const BodyPose& pose) const {
+  const Vec3& cg = pose.position;
+  const double rx = pose.rotation.row(0).cwiseAbs().sum() * contour_extent_ + reach_ + 1e-3;
+  const double ry = pose.rotation.row(1).cwiseAbs().sum() * contour_extent_ + reach_ + 1e-3;
+  return cg.x() + rx < origin_.x() || cg.y() + ry < origin_.y() || cg.x() - rx > origin_.x() + nx_ * cell_ ||
+         cg.y() - ry > origin_.y() + ny_ * cell_;
 }
 
 GuardrailSet::Element GuardrailSet::line(int seg, const Vec2& p, const Vec2& cg, double weight) const {
@@ -280,7 +294,7 @@ void GuardrailSet::forces(const BodyPose& pose, const BodyTwist& twist, ContactF
   out.count = 0;
   out.max_penetration_m = 0.0;
   out.total_normal_force_N = 0.0;
-  if (segs_.empty() || !pose.position.allFinite() || !pose.rotation.allFinite()) return;
+  if (segs_.empty() || !pose.position.allFinite() || !pose.rotation.allFinite() || beyond_grid(pose)) return;
   std::array<Vec3, kMaxContour> corners;
   const int n = static_cast<int>(contour_.size());
   for (int i = 0; i < n; ++i) corners[i] = pose.position + pose.rotation * contour_[i];

@@ -70,11 +70,18 @@ RoadMesh::RoadMesh(std::vector<RoadNode> nodes, std::vector<RoadTriangle> triang
   // every other element's reach.
   hint_edge_min_ = 4.0 * kInsideTol * e2_max;
   std::vector<Corners> corners(triangles.size());
-  for (size_t k = 0; k < triangles.size(); ++k)
+  for (size_t k = 0; k < triangles.size(); ++k) {
     for (int e = 0; e < 3; ++e) {
       const RoadNode& n = nodes_[triangles[k].n[e]];
-      corners[k].x[e] = n.x, corners[k].y[e] = n.y;
+      corners[k].x[e] = n.x, corners[k].y[e] = n.y, corners[k].z[e] = n.z;
     }
+    const RoadNode &a = nodes_[triangles[k].n[0]], &b = nodes_[triangles[k].n[1]], &c = nodes_[triangles[k].n[2]];
+    const auto same = [&](float RoadNode::*f) { return a.*f == b.*f && a.*f == c.*f; };
+    corners[k].first_node = triangles[k].n[0];
+    corners[k].uniform = a.surface == b.surface && a.surface == c.surface && same(&RoadNode::mu_long_peak) &&
+                         same(&RoadNode::mu_long_slide) && same(&RoadNode::mu_lat_peak) &&
+                         same(&RoadNode::mu_lat_slide) && same(&RoadNode::slip_peak);
+  }
   corners_ = Shared<Corners>(std::move(corners));
   tris_ = Shared<RoadTriangle>(std::move(triangles));
   build_neighbours();
@@ -256,12 +263,21 @@ int RoadMesh::locate(double x, double y, double w[3]) const {
 }
 
 void RoadMesh::fill(int tri, const double w[3], TerrainSample& out) const {
-  const RoadTriangle& t = tris_[tri];
-  const RoadNode &a = nodes_[t.n[0]], &b = nodes_[t.n[1]], &c = nodes_[t.n[2]];
+  const Corners& k = corners_[tri];
   const double d = w[0] + w[1] + w[2];
   const double l0 = w[0] / d, l1 = w[1] / d, l2 = w[2] / d;  // divisions, not a reciprocal: exact at vertices
-  out.z = l0 * a.z + l1 * b.z + l2 * c.z;
+  out.z = l0 * k.z[0] + l1 * k.z[1] + l2 * k.z[2];
   out.normal = normals_[tri];
+  out.on_mesh = true;
+  out.element = tri;
+  if (k.uniform) {  // what the interpolation below gives for equal values, without reading three nodes
+    const RoadNode& a = nodes_[k.first_node];
+    out.friction = SurfaceFriction{a.mu_long_peak, a.mu_long_slide, a.mu_lat_peak, a.mu_lat_slide, a.slip_peak};
+    out.surface = a.surface;
+    return;
+  }
+  const RoadTriangle& t = tris_[tri];
+  const RoadNode &a = nodes_[t.n[0]], &b = nodes_[t.n[1]], &c = nodes_[t.n[2]];
   // Equal node values are passed through exactly, not re-summed: a uniform surface then reads the same
   // friction bit for bit everywhere (the wheels' tyre-curve memo keys on it).
   const auto mix = [&](float RoadNode::*f) {
@@ -274,8 +290,6 @@ void RoadMesh::fill(int tri, const double w[3], TerrainSample& out) const {
   out.friction.slip_peak = mix(&RoadNode::slip_peak);
   const RoadNode& heaviest = l0 >= l1 ? (l0 >= l2 ? a : c) : (l1 >= l2 ? b : c);
   out.surface = heaviest.surface;
-  out.on_mesh = true;
-  out.element = tri;
 }
 
 // From the hint, step across the edge the point lies farthest beyond until an element holds the point clearly

@@ -68,6 +68,7 @@ class GuardrailSet : public BodyContact {
   Element line(int seg, const Vec2& p, const Vec2& cg, double weight) const;
   static void push(const Vec3& point, const Accum& acc, ContactForces& out);
   int cell_of(const Vec2& p) const;  // -1 outside the grid
+  bool beyond_grid(const BodyPose& pose) const;  // the outline, widened by the reach, misses every grid cell
   double add_rail(int r);  // rail r's segments and nodes; returns its largest corner blend
   void build_grid();
 
@@ -80,6 +81,7 @@ class GuardrailSet : public BodyContact {
   double cell_ = 1.0;
   int nx_ = 0, ny_ = 0;
   double reach_ = 0;  // largest half-width plus blend
+  double contour_extent_ = 0;  // the outline's largest body-frame coordinate (absolute), for beyond_grid
   std::vector<int> seg_start_, seg_items_, node_start_, node_items_;
 };
 

@@ -129,9 +129,15 @@ class RoadMesh : public Terrain {
     size_t n_;
   };
 
-  // A triangle's nodes' plan coordinates in its order: the edge functions of a point query read one block
-  // instead of three nodes through the triangle's indices.
-  struct Corners { double x[3], y[3]; };
+  // A triangle's nodes' coordinates in its order: a point query's edge functions and height read one block
+  // instead of three nodes through the triangle's indices. `uniform`: its nodes share one surface and equal
+  // friction, so a point inside reads them from the first node (what the interpolation passes through exactly).
+  // Friction follows the surface (with_friction), so the flag holds for every friction table.
+  struct Corners {
+    double x[3], y[3], z[3];
+    std::uint32_t first_node;
+    bool uniform;
+  };
 
   std::vector<RoadNode> nodes_;
   Shared<RoadTriangle> tris_;
