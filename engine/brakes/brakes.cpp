@@ -225,65 +225,52 @@ void special_face(const BrakeModel& m, LineState& ls, int w, int f, bool held) {
   ls.face_pr[f] = fc.pr;
 }
 
-// The exact linear acoustic Riemann solution at every interior face 1..n-1 of a line. Restrict pointers let the
-// compiler vectorise it (each face's arithmetic is the scalar one: same bits).
-void interior_faces(int n, double area, const double* __restrict p, const double* __restrict z,
-                    const double* __restrict v, double* __restrict flow, double* __restrict pl,
-                    double* __restrict pr) {
-  for (int f = 1; f < n; ++f) {
-    const double cl = p[f - 1] + z[f - 1] * v[f - 1], cr = p[f] - z[f] * v[f];
-    const double vf = (cl - cr) / (z[f - 1] + z[f]);
-    flow[f] = area * vf;
-    pl[f] = cl - z[f - 1] * vf;
-    pr[f] = cr + z[f] * vf;
-  }
-}
-
-// The cells' strain and velocity from their faces' flows and pressures, before friction (a loop the compiler
-// vectorises; each cell's arithmetic is the scalar one: same bits).
-void update_cells(int n, double h, const double* __restrict flow, const double* __restrict pl,
-                  const double* __restrict pr, const double* __restrict inv_volume,
-                  const double* __restrict inv_rho_dx, double* __restrict strain, double* __restrict v) {
-  for (int i = 0; i < n; ++i) {
-    strain[i] += h * (flow[i] - flow[i + 1]) * inv_volume[i];
-    v[i] += h * (pr[i] - pl[i + 1]) * inv_rho_dx[i];
-  }
-}
-
 // One Godunov sub-step of a distributed line (at Courant 1 the method of characteristics); face 0's flow comes
-// from the master solve.
+// from the master solve. Faces and cells in one pass: cell i is updated as soon as face i + 1 is known (the faces
+// read only the old cell values of their two sides), from face values held in registers.
 void line_step(const BrakeModel& m, BrakeState& s, int w, double h, double q0) {
   const BrakeParams& bp = m.params;
   const LineGrid& g = m.lines[w];
   LineState& ls = s.lines[w];
   const int n = g.n;
   const bool held = g.prescribed_cell >= 0 && prescribing(bp, hydraulic_time(m, s));
+  const int k = g.prescribed_cell;
   const double* p = ls.p.data();
   const double* z = ls.z.data();
   double* v = ls.v.data();
+  double* strain = ls.strain.data();
   ls.flow[0] = q0;  // the master end (a wall when the line is isolated)
-  ls.face_pr[0] = p[0] + z[0] * (q0 / g.area - v[0]);
-  interior_faces(n, g.area, p, z, v, ls.flow.data(), ls.face_pl.data(), ls.face_pr.data());
-  if (g.pinch_face > 0) special_face(m, ls, w, g.pinch_face, held);
-  if (held)
-    for (int f = std::max(1, g.prescribed_cell); f <= std::min(n - 1, g.prescribed_cell + 1); ++f)
-      special_face(m, ls, w, f, held);
-  // Face n: inlet valve into the wheel cylinder (a reservoir at the caliper pressure during the sub-step).
+  double flow_left = q0, pr_left = p[0] + z[0] * (q0 / g.area - v[0]);
+  ls.face_pr[0] = pr_left;
   const bool open = valve_mode(bp, s, w) == kAbsApply;
-  const Face fe = face_solve(p[n - 1], v[n - 1], z[n - 1], s.p_wheel[w], 0.0, 0.0, g.valve_beta, !open);
-  ls.flow[n] = g.area * fe.v;
-  ls.face_pl[n] = fe.pl;
-  update_cells(n, h, ls.flow.data(), ls.face_pl.data(), ls.face_pr.data(), g.inv_volume.data(), g.inv_rho_dx.data(),
-               ls.strain.data(), v);
   const double decay = 1.0 / (1.0 + h * g.laminar_rate);
-  for (int i = 0; i < n; ++i)  // wall friction: laminar decay, Blasius above Re 2300
-    v[i] = std::abs(v[i]) < g.turbulent_speed
-               ? v[i] * decay
-               : v[i] / (1.0 + h * friction_rate(v[i], bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s));
+  for (int f = 1; f <= n; ++f) {
+    double flow_right, pl_right, pr_right = 0.0;
+    if (f == n) {  // the inlet valve into the wheel cylinder (a reservoir at the caliper pressure during the sub-step)
+      const Face fe = face_solve(p[n - 1], v[n - 1], z[n - 1], s.p_wheel[w], 0.0, 0.0, g.valve_beta, !open);
+      flow_right = ls.flow[n] = g.area * fe.v;
+      pl_right = ls.face_pl[n] = fe.pl;
+    } else if (f == g.pinch_face || (held && f >= k && f <= k + 1)) {
+      special_face(m, ls, w, f, held);
+      flow_right = ls.flow[f], pl_right = ls.face_pl[f], pr_right = ls.face_pr[f];
+    } else {  // the exact linear acoustic Riemann solver
+      const double cl = p[f - 1] + z[f - 1] * v[f - 1], cr = p[f] - z[f] * v[f];
+      const double vf = (cl - cr) / (z[f - 1] + z[f]);
+      flow_right = ls.flow[f] = g.area * vf;
+      pl_right = ls.face_pl[f] = cl - z[f - 1] * vf;
+      pr_right = ls.face_pr[f] = cr + z[f] * vf;
+    }
+    const int i = f - 1;
+    strain[i] += h * (flow_left - flow_right) * g.inv_volume[i];
+    const double u = v[i] + h * (pr_left - pl_right) * g.inv_rho_dx[i];
+    v[i] = std::abs(u) < g.turbulent_speed
+               ? u * decay
+               : u / (1.0 + h * friction_rate(u, bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s));
+    flow_left = flow_right, pr_left = pr_right;
+  }
   if (held) {
-    const int k = g.prescribed_cell;
-    s.prescribed_m3 += (g.prescribed_strain - ls.strain[k]) / g.inv_volume[k];
-    ls.strain[k] = g.prescribed_strain;
+    s.prescribed_m3 += (g.prescribed_strain - strain[k]) / g.inv_volume[k];
+    strain[k] = g.prescribed_strain;
   }
   s.uptake_m3[w] += h * ls.flow[n];
 }

@@ -34,9 +34,11 @@ double fluid_pressure(const BrakeFluid& f, double c_w, double e) {
 
 // 1 / (d strain / d p): Wood-type mixture modulus in series with the wall compliance (Korteweg).
 double effective_bulk_modulus(const BrakeFluid& f, double c_w, double p) {
+  const double liquid = (1.0 - f.air_fraction) / f.bulk_modulus_Pa;
+  if (f.air_fraction == 0.0) return 1.0 / (liquid + c_w);  // the air term below is exactly zero
   p = std::max(p, min_gauge(f));
   const double pa = f.atmosphere_Pa, g = pa + p;
-  return 1.0 / ((1.0 - f.air_fraction) / f.bulk_modulus_Pa + f.air_fraction * pa / (g * g) + c_w);
+  return 1.0 / (liquid + f.air_fraction * pa / (g * g) + c_w);
 }
 
 // Thin elastic tube, free ends (Korteweg): compliance D / (E e).

@@ -56,8 +56,6 @@ double FrictionCurve::value(double rho) const {
   return scale * (1.0 - std::exp(-a * rho) - a * e_a * rho);
 }
 
-double FrictionCurve::initial_slope() const { return slope0; }
-
 double FrictionCurve::rising_inverse(double mu) const {
   double lo = 0, hi = 1;  // value() rises monotonically on [0, 1]
   for (int i = 0; i < 60; ++i) {
@@ -106,29 +104,16 @@ TyreCurves tyre_curves(const SurfaceFriction& f) {
   return c;
 }
 
-const TyreCurves& TyreCurveMemo::get(const SurfaceFriction& f) {
-  const SurfaceFriction& k = curves.friction;
-  if (!valid || f.mu_long_peak != k.mu_long_peak || f.mu_long_slide != k.mu_long_slide ||
-      f.mu_lat_peak != k.mu_lat_peak || f.mu_lat_slide != k.mu_lat_slide || f.slip_peak != k.slip_peak) {
-    curves = tyre_curves(f);
-    valid = true;
-    damping_valid_ = false;
-  }
-  return curves;
+void TyreCurveMemo::refresh(const SurfaceFriction& f) {
+  curves = tyre_curves(f);
+  valid = true;
+  damping_valid_ = false;
 }
 
-double TyreCurveMemo::carcass_damping(double relaxation_long_m, double spin_mass_per_load) {
-  if (!damping_valid_ || relaxation_long_m != damping_relaxation_ || spin_mass_per_load != damping_spin_mass_) {
-    damping_ = carcass_damping_per_load(curves, relaxation_long_m, spin_mass_per_load);
-    damping_relaxation_ = relaxation_long_m, damping_spin_mass_ = spin_mass_per_load;
-    damping_valid_ = true;
-  }
-  return damping_;
-}
-
-double cornering_stiffness_per_load(double c0, double load_sensitivity, double fz, double fz_nominal) {
-  const double scale = 1.0 - load_sensitivity * (fz / fz_nominal - 1.0);
-  return c0 * std::max(0.2, scale);
+void TyreCurveMemo::refresh_damping(double relaxation_long_m, double spin_mass_per_load) {
+  damping_ = carcass_damping_per_load(curves, relaxation_long_m, spin_mass_per_load);
+  damping_relaxation_ = relaxation_long_m, damping_spin_mass_ = spin_mass_per_load;
+  damping_valid_ = true;
 }
 
 double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, double spin_mass_per_load) {
@@ -136,18 +121,6 @@ double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, d
   return 2.0 * kCarcassDampingRatio * std::sqrt(k * spin_mass_per_load);
 }
 
-double deflection_rate_long(const TyreCurves& c, double slip_vel_long, double ref_speed, double slip_long,
-                            double carcass_damping) {
-  const double c_kappa = c.lon.initial_slope() * c.lon.rho_slide;
-  if (!(c_kappa > 0)) return slip_vel_long - ref_speed * slip_long;
-  return (slip_vel_long - ref_speed * slip_long) / (1.0 + carcass_damping * ref_speed / c_kappa);
-}
-
-double lateral_peak_slip(const TyreCurves& c, double c_alpha_per_load) {
-  const double slope = c.lat.initial_slope();  // per unit normalised slip
-  // At most 0.5, like slip_peak: the peak stays well before full slide (|physical slip| = 1).
-  return (slope > 0 && c_alpha_per_load > 0) ? std::min(0.5, slope / c_alpha_per_load) : c.friction.slip_peak;
-}
 
 TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double lat_peak, double relaxation_long_m,
                              double relaxation_lat_m, double gravity) {

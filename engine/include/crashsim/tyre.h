@@ -2,6 +2,8 @@
 // combined slip by a friction ellipse, load-sensitive cornering stiffness (docs/vehicle.md). Transient slip
 // (relaxation) lives in the vehicle state; this room turns transient slips into force per unit normal load.
 #pragma once
+#include <algorithm>
+
 #include "crashsim/terrain.h"
 
 namespace crashsim {
@@ -15,7 +17,7 @@ struct FrictionCurve {
   double a = 1, e_a = 0, den = 1;  // shape, exp(-a), 1 - (1 + a) exp(-a)
   double scale = 0, slope0 = 0;     // mu_peak / den; d mu / d rho at 0
   double value(double rho) const;
-  double initial_slope() const;    // d mu / d rho at rho = 0
+  double initial_slope() const { return slope0; }  // d mu / d rho at rho = 0
   double rising_inverse(double mu) const;  // rho in [0, 1] with value(rho) = mu, for 0 <= mu <= mu_peak
 };
 // Solves the shape. rho_slide >= 2 (slip_peak <= 0.5) always has one for 0 <= mu_slide <= mu_peak;
@@ -36,15 +38,28 @@ TyreCurves tyre_curves(const SurfaceFriction&);
 
 // A wheel's last curves, recomputed only when the friction data under the wheel change (bitwise): results
 // do not depend on whether it hits. A cache (VehicleScratch keeps one per wheel across steps).
+// The hits are inline (the vehicle's derivative asks every wheel at every evaluation), the misses out of line.
 struct TyreCurveMemo {
   TyreCurves curves;
   bool valid = false;
-  const TyreCurves& get(const SurfaceFriction& f);
+  const TyreCurves& get(const SurfaceFriction& f) {
+    const SurfaceFriction& k = curves.friction;
+    if (!valid || f.mu_long_peak != k.mu_long_peak || f.mu_long_slide != k.mu_long_slide ||
+        f.mu_lat_peak != k.mu_lat_peak || f.mu_lat_slide != k.mu_lat_slide || f.slip_peak != k.slip_peak)
+      refresh(f);
+    return curves;
+  }
   // carcass_damping_per_load of the curves get() returned last, kept with them: recomputed only when they or
   // the tyre's two constants change (a square root per wheel and derivative evaluation otherwise).
-  double carcass_damping(double relaxation_long_m, double spin_mass_per_load);
+  double carcass_damping(double relaxation_long_m, double spin_mass_per_load) {
+    if (!damping_valid_ || relaxation_long_m != damping_relaxation_ || spin_mass_per_load != damping_spin_mass_)
+      refresh_damping(relaxation_long_m, spin_mass_per_load);
+    return damping_;
+  }
 
  private:
+  void refresh(const SurfaceFriction& f);
+  void refresh_damping(double relaxation_long_m, double spin_mass_per_load);
   double damping_ = 0, damping_relaxation_ = 0, damping_spin_mass_ = 0;
   bool damping_valid_ = false;
 };
@@ -64,11 +79,18 @@ struct TyreCoeffs { double fx = 0, fy = 0; };
 
 // Cornering stiffness per unit load at vertical load fz (1/rad): c0 at the nominal load, falling by the fraction
 // load_sensitivity per nominal load, never below 20 % of c0.
-double cornering_stiffness_per_load(double c0, double load_sensitivity, double fz, double fz_nominal);
+inline double cornering_stiffness_per_load(double c0, double load_sensitivity, double fz, double fz_nominal) {
+  const double scale = 1.0 - load_sensitivity * (fz / fz_nominal - 1.0);
+  return c0 * std::max(0.2, scale);
+}
 
 // tan(slip angle) at the lateral friction peak: makes the curve's initial slope the cornering stiffness
 // (capped at 0.5 for very soft tyres on high friction).
-double lateral_peak_slip(const TyreCurves& c, double c_alpha_per_load);
+inline double lateral_peak_slip(const TyreCurves& c, double c_alpha_per_load) {
+  const double slope = c.lat.initial_slope();  // per unit normalised slip
+  // At most 0.5, like slip_peak: the peak stays well before full slide (|physical slip| = 1).
+  return (slope > 0 && c_alpha_per_load > 0) ? std::min(0.5, slope / c_alpha_per_load) : c.friction.slip_peak;
+}
 
 // Fore-aft carcass damping per unit load (s/m), in parallel with the carcass spring: gives the wheel/tread
 // torsional mode (wheel spin inertia on the tyre's zero-slip fore-aft stiffness) a damping ratio that does not
@@ -78,8 +100,12 @@ double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, d
 // Rate of the fore-aft deflection u (m/s) of the carcass spring-damper in series with the contact patch:
 // (V_sx - V u / sigma) / (1 + c V / C_kappa), C_kappa the zero-slip slip stiffness per unit load; at standstill
 // the deflection follows the slip velocity, at speed it relaxes over sigma.
-double deflection_rate_long(const TyreCurves& c, double slip_vel_long, double ref_speed, double slip_long,
-                            double carcass_damping);
+inline double deflection_rate_long(const TyreCurves& c, double slip_vel_long, double ref_speed, double slip_long,
+                                   double carcass_damping) {
+  const double c_kappa = c.lon.initial_slope() * c.lon.rho_slide;
+  if (!(c_kappa > 0)) return slip_vel_long - ref_speed * slip_long;
+  return (slip_vel_long - ref_speed * slip_long) / (1.0 + carcass_damping * ref_speed / c_kappa);
+}
 
 // lat_peak: lateral_peak_slip() for the wheel's cornering stiffness.
 TyreCoeffs tyre_coefficients(const TyreCurves& c, const TyreSlip& s, double lat_peak, double relaxation_long_m,
