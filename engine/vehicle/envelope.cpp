@@ -20,7 +20,9 @@ struct Line {
     g.element = hint;
     if (!t.sample(x + s * dx, y + s * dy, g)) return false;
     const Vec3& n = g.normal;
-    p = LinePoint{s, g.z, -(n.x() * dx + n.y() * dy) / n.z(), -(n.y() * dx - n.x() * dy) / n.z(), g.element};
+    const double along = -(n.x() * dx + n.y() * dy), across = -(n.y() * dx - n.x() * dy);
+    p = n.z() == 1.0 ? LinePoint{s, g.z, along, across, g.element}  // a level element: no division by 1
+                     : LinePoint{s, g.z, along / n.z(), across / n.z(), g.element};
     return true;
   }
 };
@@ -104,7 +106,9 @@ bool footprint_ground(const Terrain& t, double x, double y, double dx, double dy
   }
   const double inv = 0.5 / a, along = (hi.z - lo.z) * inv, across = in.cross * inv;
   g.z = in.z * inv;
-  g.normal = Vec3(-(along * dx - across * dy), -(along * dy + across * dx), 1.0).normalized();
+  const Vec3 up(-(along * dx - across * dy), -(along * dy + across * dx), 1.0);
+  const double q = up.squaredNorm();
+  g.normal = q == 1.0 ? up : Vec3(up / std::sqrt(q));  // Eigen's normalized(), without its division by 1 on the level
   g.element = lo.element;
   return true;
 }
