@@ -262,7 +262,7 @@ int RoadMesh::locate(double x, double y, double w[3]) const {
   return k;
 }
 
-void RoadMesh::fill(int tri, const double w[3], TerrainSample& out) const {
+inline void RoadMesh::fill(int tri, const double w[3], TerrainSample& out) const {
   const Corners& k = corners_[tri];
   const double d = w[0] + w[1] + w[2];
   const double l0 = w[0] / d, l1 = w[1] / d, l2 = w[2] / d;  // divisions, not a reciprocal: exact at vertices
@@ -294,7 +294,7 @@ void RoadMesh::fill(int tri, const double w[3], TerrainSample& out) const {
 
 // From the hint, step across the edge the point lies farthest beyond until an element holds the point clearly
 // inside (then it is the one locate() finds: no other element's tolerance reaches it) or the walk is given up.
-int RoadMesh::walk(int tri, double x, double y, double w[3]) const {
+inline int RoadMesh::walk(int tri, double x, double y, double w[3]) const {
   if (tri < 0 || static_cast<size_t>(tri) >= tris_.size()) return -1;
   for (int step = 0; step < kMaxWalk; ++step) {
     edge_functions(tri, x, y, w);
