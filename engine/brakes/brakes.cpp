@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "crashsim/abs.h"
+#include "brakes/fluid.h"
 #include "brakes/lines.h"
 #include "crashsim/brakes.h"
 
@@ -58,8 +59,6 @@ void cavity_lumps(const BrakeModel& m, const BrakeState& s, int c, double& vol, 
   wall = m.lumped_wall[c];
 }
 
-double min_gauge(const BrakeFluid& f) { return -0.98 * f.atmosphere_Pa; }
-
 // Linear (air-free) pressures p = strain x stiffness, floored. Restrict pointers let the compiler vectorise the
 // loop; each cell's arithmetic is the scalar one, so the bits are too.
 void linear_pressures(int n, double floor_p, const double* __restrict strain, const double* __restrict stiffness,
@@ -68,11 +67,11 @@ void linear_pressures(int n, double floor_p, const double* __restrict strain, co
 }
 
 void update_line_pressures(const BrakeParams& bp, const LineGrid& g, LineState& ls) {
-  const double floor_p = min_gauge(bp.fluid);
+  const double floor_p = fluid::min_gauge(bp.fluid);
   if (bp.fluid.air_fraction <= 0.0) return linear_pressures(g.n, floor_p, ls.strain.data(), g.stiffness.data(), ls.p.data());
   for (int i = 0; i < g.n; ++i) {
-    ls.p[i] = fluid_pressure(bp.fluid, g.compliance[i], ls.strain[i]);
-    ls.z[i] = std::sqrt(bp.fluid.density_kg_m3 * effective_bulk_modulus(bp.fluid, g.compliance[i], ls.p[i]));
+    ls.p[i] = fluid::pressure(bp.fluid, g.compliance[i], ls.strain[i]);
+    ls.z[i] = std::sqrt(bp.fluid.density_kg_m3 * fluid::bulk_modulus(bp.fluid, g.compliance[i], ls.p[i]));
   }
 }
 
@@ -125,7 +124,7 @@ void master_step(const BrakeModel& m, BrakeState& s, double push_N, double h, Pe
     beta[c] += leak_g[c];
     double vol, wall;
     cavity_lumps(m, s, c, vol, wall);
-    const double compliance = vol / effective_bulk_modulus(bp.fluid, wall / vol, s.cav_p[c]) / h;
+    const double compliance = vol / fluid::bulk_modulus(bp.fluid, wall / vol, s.cav_p[c]) / h;
     const double strain = s.cav_excess[c] / vol;
     b[c] = S * (1.0 + strain) / (compliance + beta[c]);  // p_c = a + b * (displacement rate)
     a[c] = (compliance * s.cav_p[c] - alpha[c]) / (compliance + beta[c]);
@@ -168,7 +167,7 @@ void master_step(const BrakeModel& m, BrakeState& s, double push_N, double h, Pe
   for (int c = 0; c < 2; ++c) {
     double vol, wall;
     cavity_lumps(m, s, c, vol, wall);
-    s.cav_p[c] = fluid_pressure(bp.fluid, wall / vol, s.cav_excess[c] / vol);
+    s.cav_p[c] = fluid::pressure(bp.fluid, wall / vol, s.cav_excess[c] / vol);
   }
 }
 
@@ -186,7 +185,7 @@ void release_step(const BrakeModel& m, BrakeState& s, int w, double h) {
   const double dp = s.p_wheel[w] - p_acc;
   if (dp <= 0.0) return;  // the accumulator's check valve
   const double g = orifice_conductance(bp.abs.discharge_coeff * bp.abs.outlet_area_m2, bp.fluid.density_kg_m3, dp);
-  const double c_wheel = caliper_compliance(bp.fluid, bp.calipers[w], s.p_wheel[w]);
+  const double c_wheel = fluid::caliper_compliance(bp.fluid, bp.calipers[w], s.p_wheel[w]);
   const double q = g * dp / (1.0 + h * g / c_wheel);
   s.uptake_m3[w] -= h * q;
   s.accumulator_m3[c] += h * q;
@@ -291,7 +290,7 @@ void substep(const BrakeModel& m, BrakeState& s, double push_N, double h) {
   pump_step(m, s, h);
   for (int w = 0; w < kWheels; ++w) {
     if (bp.distributed_lines) update_line_pressures(bp, m.lines[w], s.lines[w]);
-    s.p_wheel[w] = caliper_pressure(bp.fluid, bp.calipers[w], s.uptake_m3[w], s.p_wheel[w]);
+    s.p_wheel[w] = fluid::caliper_pressure(bp.fluid, bp.calipers[w], s.uptake_m3[w], s.p_wheel[w]);
   }
   ++s.sub_steps;
 }

@@ -1,44 +1,17 @@
-// Constitutive relations of the brake fluid, its containers and the pedal side (docs/brakes.md, section 2).
-#include <algorithm>
-#include <cmath>
+// The public constitutive relations of crashsim/brakes.h (inline in brakes/fluid.h for the sub-steps) and the
+// pedal side (docs/brakes.md, section 2).
+#include "brakes/fluid.h"
 
 #include "crashsim/brakes.h"
 
 namespace crashsim {
 
-namespace {
-// Column separation: the liquid cannot be pulled below (nearly) absolute vacuum.
-double min_gauge(const BrakeFluid& f) { return -0.98 * f.atmosphere_Pa; }
-}  // namespace
-
-// Volume strain of a container of fluid at gauge pressure p: liquid compression, isothermal compression of the
-// entrained air (Boyle: V_air = alpha * pa / (pa + p)), and the container's own expansion c_w * p.
-double fluid_strain(const BrakeFluid& f, double c_w, double p) {
-  p = std::max(p, min_gauge(f));
-  const double a = f.air_fraction;
-  return (1.0 - a) * p / f.bulk_modulus_Pa + a * p / (f.atmosphere_Pa + p) + c_w * p;
-}
-
-// Inverse of fluid_strain: c p^2 + (c pa + alpha - e) p - e pa = 0, the root above -pa, in a cancellation-free form.
-double fluid_pressure(const BrakeFluid& f, double c_w, double e) {
-  const double c = (1.0 - f.air_fraction) / f.bulk_modulus_Pa + c_w;
-  if (f.air_fraction <= 0.0) return std::max(e / c, min_gauge(f));
-  const double pa = f.atmosphere_Pa;
-  const double b = c * pa + f.air_fraction - e;
-  const double disc = b * b + 4.0 * c * e * pa;
-  if (disc <= 0.0) return min_gauge(f);
-  const double r = std::sqrt(disc);
-  const double p = b >= 0.0 ? 2.0 * e * pa / (b + r) : (r - b) / (2.0 * c);
-  return std::max(p, min_gauge(f));
-}
-
-// 1 / (d strain / d p): Wood-type mixture modulus in series with the wall compliance (Korteweg).
-double effective_bulk_modulus(const BrakeFluid& f, double c_w, double p) {
-  const double liquid = (1.0 - f.air_fraction) / f.bulk_modulus_Pa;
-  if (f.air_fraction == 0.0) return 1.0 / (liquid + c_w);  // the air term below is exactly zero
-  p = std::max(p, min_gauge(f));
-  const double pa = f.atmosphere_Pa, g = pa + p;
-  return 1.0 / (liquid + f.air_fraction * pa / (g * g) + c_w);
+double fluid_strain(const BrakeFluid& f, double c_w, double p) { return fluid::strain(f, c_w, p); }
+double fluid_pressure(const BrakeFluid& f, double c_w, double e) { return fluid::pressure(f, c_w, e); }
+double effective_bulk_modulus(const BrakeFluid& f, double c_w, double p) { return fluid::bulk_modulus(f, c_w, p); }
+double caliper_compliance(const BrakeFluid& f, const Caliper& c, double p) { return fluid::caliper_compliance(f, c, p); }
+double caliper_pressure(const BrakeFluid& f, const Caliper& c, double uptake, double p) {
+  return fluid::caliper_pressure(f, c, uptake, p);
 }
 
 // Thin elastic tube, free ends (Korteweg): compliance D / (E e).
@@ -49,50 +22,6 @@ double booster_output_N(const BrakeParams& bp, double in) {
   if (bp.booster_failed) return in;
   const double knee = bp.booster_saturation_N / bp.booster_gain;
   return in <= knee ? bp.booster_gain * in : bp.booster_saturation_N + (in - knee);
-}
-
-namespace {
-// Piston stroke volume for a pressure: soft seal-limited stroke over the pad clearance, then the stiff pads/body.
-double stroke_volume(const Caliper& c, double p) {
-  const double clearance_volume = c.piston_area_m2 * c.pad_clearance_m;
-  if (p < c.seal_pressure_Pa && clearance_volume > 0.0) return clearance_volume * p / c.seal_pressure_Pa;
-  return clearance_volume + (p - c.seal_pressure_Pa) * c.compliance_m3_per_Pa;
-}
-double stroke_compliance(const Caliper& c, double p) {
-  const double clearance_volume = c.piston_area_m2 * c.pad_clearance_m;
-  if (p < c.seal_pressure_Pa && clearance_volume > 0.0) return clearance_volume / c.seal_pressure_Pa;
-  return c.compliance_m3_per_Pa;
-}
-}  // namespace
-
-double caliper_compliance(const BrakeFluid& f, const Caliper& c, double p) {
-  return stroke_compliance(c, p) + c.fluid_volume_m3 / effective_bulk_modulus(f, 0.0, p);
-}
-
-namespace {
-// Air-free, uptake(p) is piecewise linear (clearance stroke, then pads and body), so it inverts in closed form.
-double caliper_pressure_liquid(const BrakeFluid& f, const Caliper& c, double uptake) {
-  const double fluid = c.fluid_volume_m3 / f.bulk_modulus_Pa;  // d(V strain)/dp
-  const double clearance_volume = c.piston_area_m2 * c.pad_clearance_m;
-  const double knee = clearance_volume + fluid * c.seal_pressure_Pa;
-  const double p = clearance_volume > 0.0 && uptake < knee
-                       ? uptake / (clearance_volume / c.seal_pressure_Pa + fluid)
-                       : c.seal_pressure_Pa + (uptake - knee) / (c.compliance_m3_per_Pa + fluid);
-  return std::max(p, min_gauge(f));
-}
-}  // namespace
-
-// Uptake(p) is increasing with one kink; with air Newton from the last pressure converges in a few iterations.
-double caliper_pressure(const BrakeFluid& f, const Caliper& c, double uptake, double p) {
-  if (f.air_fraction <= 0.0) return caliper_pressure_liquid(f, c, uptake);
-  p = std::max(p, min_gauge(f));
-  for (int it = 0; it < 30; ++it) {
-    const double r = stroke_volume(c, p) + c.fluid_volume_m3 * fluid_strain(f, 0.0, p) - uptake;
-    const double step = r / caliper_compliance(f, c, p);
-    p = std::max(p - step, 0.5 * (p + min_gauge(f)));  // never jump below vacuum
-    if (std::abs(step) < 1e-3) break;  // 1 mPa
-  }
-  return p;
 }
 
 }  // namespace crashsim
