@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "crashsim/abs.h"
+#include "brakes/fluid.h"
 #include "brakes/lines.h"
 #include "crashsim/brakes.h"
 
@@ -58,17 +59,19 @@ void cavity_lumps(const BrakeModel& m, const BrakeState& s, int c, double& vol, 
   wall = m.lumped_wall[c];
 }
 
-double min_gauge(const BrakeFluid& f) { return -0.98 * f.atmosphere_Pa; }
+// Linear (air-free) pressures p = strain x stiffness, floored. Restrict pointers let the compiler vectorise the
+// loop; each cell's arithmetic is the scalar one, so the bits are too.
+void linear_pressures(int n, double floor_p, const double* __restrict strain, const double* __restrict stiffness,
+                      double* __restrict p) {
+  for (int i = 0; i < n; ++i) p[i] = std::max(strain[i] * stiffness[i], floor_p);
+}
 
 void update_line_pressures(const BrakeParams& bp, const LineGrid& g, LineState& ls) {
-  const double floor_p = min_gauge(bp.fluid);
-  if (bp.fluid.air_fraction <= 0.0) {  // linear: p = strain x stiffness
-    for (int i = 0; i < g.n; ++i) ls.p[i] = std::max(ls.strain[i] * g.stiffness[i], floor_p);
-    return;
-  }
+  const double floor_p = fluid::min_gauge(bp.fluid);
+  if (bp.fluid.air_fraction <= 0.0) return linear_pressures(g.n, floor_p, ls.strain.data(), g.stiffness.data(), ls.p.data());
   for (int i = 0; i < g.n; ++i) {
-    ls.p[i] = fluid_pressure(bp.fluid, g.compliance[i], ls.strain[i]);
-    ls.z[i] = std::sqrt(bp.fluid.density_kg_m3 * effective_bulk_modulus(bp.fluid, g.compliance[i], ls.p[i]));
+    ls.p[i] = fluid::pressure(bp.fluid, g.compliance[i], ls.strain[i]);
+    ls.z[i] = std::sqrt(bp.fluid.density_kg_m3 * fluid::bulk_modulus(bp.fluid, g.compliance[i], ls.p[i]));
   }
 }
 
@@ -121,7 +124,7 @@ void master_step(const BrakeModel& m, BrakeState& s, double push_N, double h, Pe
     beta[c] += leak_g[c];
     double vol, wall;
     cavity_lumps(m, s, c, vol, wall);
-    const double compliance = vol / effective_bulk_modulus(bp.fluid, wall / vol, s.cav_p[c]) / h;
+    const double compliance = vol / fluid::bulk_modulus(bp.fluid, wall / vol, s.cav_p[c]) / h;
     const double strain = s.cav_excess[c] / vol;
     b[c] = S * (1.0 + strain) / (compliance + beta[c]);  // p_c = a + b * (displacement rate)
     a[c] = (compliance * s.cav_p[c] - alpha[c]) / (compliance + beta[c]);
@@ -164,7 +167,7 @@ void master_step(const BrakeModel& m, BrakeState& s, double push_N, double h, Pe
   for (int c = 0; c < 2; ++c) {
     double vol, wall;
     cavity_lumps(m, s, c, vol, wall);
-    s.cav_p[c] = fluid_pressure(bp.fluid, wall / vol, s.cav_excess[c] / vol);
+    s.cav_p[c] = fluid::pressure(bp.fluid, wall / vol, s.cav_excess[c] / vol);
   }
 }
 
@@ -187,7 +190,7 @@ void release_circuit(const BrakeModel& m, BrakeState& s, int c, double h) {
     const double dp = s.p_wheel[w] - p_acc;
     if (m.circuit_of[w] != c || valve_mode(bp, s, w) != kAbsRelease || dp <= 0.0) continue;  // check valve
     const double g = orifice_conductance(bp.abs.discharge_coeff * bp.abs.outlet_area_m2, bp.fluid.density_kg_m3, dp);
-    const double c_wheel = caliper_compliance(bp.fluid, bp.calipers[w], s.p_wheel[w]);
+    const double c_wheel = fluid::caliper_compliance(bp.fluid, bp.calipers[w], s.p_wheel[w]);
     q[w] = g * dp / (1.0 + h * g / c_wheel);
     total += h * q[w];
   }
@@ -232,48 +235,51 @@ void special_face(const BrakeModel& m, LineState& ls, int w, int f, bool held) {
 }
 
 // One Godunov sub-step of a distributed line (at Courant 1 the method of characteristics); face 0's flow comes
-// from the master solve.
+// from the master solve. Faces and cells in one pass: cell i is updated as soon as face i + 1 is known (the faces
+// read only the old cell values of their two sides), from face values held in registers.
 void line_step(const BrakeModel& m, BrakeState& s, int w, double h, double q0) {
   const BrakeParams& bp = m.params;
   const LineGrid& g = m.lines[w];
   LineState& ls = s.lines[w];
   const int n = g.n;
   const bool held = g.prescribed_cell >= 0 && prescribing(bp, hydraulic_time(m, s));
+  const int k = g.prescribed_cell;
   const double* p = ls.p.data();
   const double* z = ls.z.data();
   double* v = ls.v.data();
+  double* strain = ls.strain.data();
   ls.flow[0] = q0;  // the master end (a wall when the line is isolated)
-  ls.face_pr[0] = p[0] + z[0] * (q0 / g.area - v[0]);
-  for (int f = 1; f < n; ++f) {  // the exact linear acoustic Riemann solver at every interior face
-    const double cl = p[f - 1] + z[f - 1] * v[f - 1], cr = p[f] - z[f] * v[f];
-    const double vf = (cl - cr) / (z[f - 1] + z[f]);
-    ls.flow[f] = g.area * vf;
-    ls.face_pl[f] = cl - z[f - 1] * vf;
-    ls.face_pr[f] = cr + z[f] * vf;
-  }
-  if (g.pinch_face > 0) special_face(m, ls, w, g.pinch_face, held);
-  if (held)
-    for (int f = std::max(1, g.prescribed_cell); f <= std::min(n - 1, g.prescribed_cell + 1); ++f)
-      special_face(m, ls, w, f, held);
-  // Face n: inlet valve into the wheel cylinder (a reservoir at the caliper pressure during the sub-step).
+  double flow_left = q0, pr_left = p[0] + z[0] * (q0 / g.area - v[0]);
+  ls.face_pr[0] = pr_left;
   const bool open = valve_mode(bp, s, w) == kAbsApply;
-  const Face fe = face_solve(p[n - 1], v[n - 1], z[n - 1], s.p_wheel[w], 0.0, 0.0, g.valve_beta, !open);
-  ls.flow[n] = g.area * fe.v;
-  ls.face_pl[n] = fe.pl;
   const double decay = 1.0 / (1.0 + h * g.laminar_rate);
-  for (int i = 0; i < n; ++i) {
-    const double e = ls.strain[i] + h * (ls.flow[i] - ls.flow[i + 1]) * g.inv_volume[i];
-    const double u = v[i] + h * (ls.face_pr[i] - ls.face_pl[i + 1]) * g.inv_rho_dx[i];
-    const double u_new = std::abs(u) < g.turbulent_speed
-                             ? u * decay
-                             : u / (1.0 + h * friction_rate(u, bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s));
-    ls.strain[i] = e;
-    v[i] = u_new;
+  for (int f = 1; f <= n; ++f) {
+    double flow_right, pl_right, pr_right = 0.0;
+    if (f == n) {  // the inlet valve into the wheel cylinder (a reservoir at the caliper pressure during the sub-step)
+      const Face fe = face_solve(p[n - 1], v[n - 1], z[n - 1], s.p_wheel[w], 0.0, 0.0, g.valve_beta, !open);
+      flow_right = ls.flow[n] = g.area * fe.v;
+      pl_right = ls.face_pl[n] = fe.pl;
+    } else if (f == g.pinch_face || (held && f >= k && f <= k + 1)) {
+      special_face(m, ls, w, f, held);
+      flow_right = ls.flow[f], pl_right = ls.face_pl[f], pr_right = ls.face_pr[f];
+    } else {  // the exact linear acoustic Riemann solver
+      const double cl = p[f - 1] + z[f - 1] * v[f - 1], cr = p[f] - z[f] * v[f];
+      const double vf = (cl - cr) / (z[f - 1] + z[f]);
+      flow_right = ls.flow[f] = g.area * vf;
+      pl_right = ls.face_pl[f] = cl - z[f - 1] * vf;
+      pr_right = ls.face_pr[f] = cr + z[f] * vf;
+    }
+    const int i = f - 1;
+    strain[i] += h * (flow_left - flow_right) * g.inv_volume[i];
+    const double u = v[i] + h * (pr_left - pl_right) * g.inv_rho_dx[i];
+    v[i] = std::abs(u) < g.turbulent_speed
+               ? u * decay
+               : u / (1.0 + h * friction_rate(u, bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s));
+    flow_left = flow_right, pr_left = pr_right;
   }
   if (held) {
-    const int k = g.prescribed_cell;
-    s.prescribed_m3 += (g.prescribed_strain - ls.strain[k]) / g.inv_volume[k];
-    ls.strain[k] = g.prescribed_strain;
+    s.prescribed_m3 += (g.prescribed_strain - strain[k]) / g.inv_volume[k];
+    strain[k] = g.prescribed_strain;
   }
   s.uptake_m3[w] += h * ls.flow[n];
 }
@@ -294,7 +300,7 @@ void substep(const BrakeModel& m, BrakeState& s, double push_N, double h) {
   pump_step(m, s, h);
   for (int w = 0; w < kWheels; ++w) {
     if (bp.distributed_lines) update_line_pressures(bp, m.lines[w], s.lines[w]);
-    s.p_wheel[w] = caliper_pressure(bp.fluid, bp.calipers[w], s.uptake_m3[w], s.p_wheel[w]);
+    s.p_wheel[w] = fluid::caliper_pressure(bp.fluid, bp.calipers[w], s.uptake_m3[w], s.p_wheel[w]);
   }
   ++s.sub_steps;
 }
