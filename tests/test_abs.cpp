@@ -71,6 +71,34 @@ TEST_CASE("the reference speed learns the deceleration it follows: four wheels s
   CHECK(1 - 0.7 * v / r.v_mps > 0.29);
 }
 
+TEST_CASE("the reference's slope is learned within a brake application: coasting leaves the physical prior") {
+  const BrakeParams bp = preset("mid_sedan");
+  const BrakeModel m = compile_brakes(bp);
+  BrakeState s;
+  brakes_init(m, s);
+  BrakeOutputs out;
+  BrakeInputs in;
+  const double dt = bp.abs.control_period_s, prior = bp.abs.ref_decel_max_mps2 / bp.abs.ref_decel_factor;
+  double v = 25.0;
+  for (int k = 0; k < 1000; ++k) {  // 2 s coasting at 0.3 m/s^2, no pedal
+    in.t_s = k * dt;
+    in.omega_radps.fill(v / in.wheel_radius_m);
+    brakes_advance(m, s, in, dt, out);
+    v -= 0.3 * dt;
+  }
+  CHECK(s.ref.v_mps == doctest::Approx(v + 0.3 * dt).epsilon(1e-9));  // it followed the wheels
+  CHECK(s.ref.decel_mps2 == doctest::Approx(prior));                  // but learned nothing from coasting
+  CHECK_FALSE(s.ref.cycled);
+  in.pedal_force_N = 300;  // braking with the wheels following the car at 7 m/s^2: learned from the first tick
+  for (int k = 1000; k < 1150; ++k) {
+    in.t_s = k * dt;
+    in.omega_radps.fill(v / in.wheel_radius_m);
+    brakes_advance(m, s, in, dt, out);
+    v -= 7.0 * dt;
+  }
+  CHECK(s.ref.decel_mps2 == doctest::Approx(7.0 + (prior - 7.0) * std::exp(-0.3 / bp.abs.ref_decel_memory_s)).epsilon(0.02));
+}
+
 TEST_CASE("a release needs both the slip threshold and the minimum speed difference") {
   AbsParams a;  // slip_release 0.15, release_min_dv 1 m/s
   const double R = 0.3;

@@ -6,8 +6,8 @@ namespace crashsim {
 
 void abs_reference_update(const AbsParams& a, AbsReference& ref, double v_candidate, double elapsed_s) {
   // A real controller cannot see the vehicle speed: it follows the fastest wheel, but never believes the car
-  // decelerates (or accelerates) faster than physics allows, nor, once it has cycled, much faster than it did
-  // while it could follow a wheel; so wheels that slip together do not drag the estimate down.
+  // decelerates (or accelerates) faster than physics allows, nor, once it has cycled in this brake application,
+  // much faster than it has recently fallen; so wheels that slip together do not drag the estimate down.
   const double fall = ref.cycled ? std::min(a.ref_decel_max_mps2, a.ref_decel_factor * ref.decel_mps2) : a.ref_decel_max_mps2;
   const double v = std::clamp(v_candidate, ref.v_mps - fall * elapsed_s, ref.v_mps + a.ref_accel_max_mps2 * elapsed_s);
   const double rate = std::max(0.0, ref.v_mps - v) / elapsed_s;
