@@ -15,6 +15,11 @@ void abs_reference_update(const AbsParams& a, AbsReference& ref, double v_candid
   ref.v_mps = v;
 }
 
+void abs_reference_restart(const AbsParams& a, AbsReference& ref) {
+  ref.decel_mps2 = a.ref_decel_max_mps2 / a.ref_decel_factor;
+  ref.cycled = false;
+}
+
 double abs_slip(const AbsParams& a, double v_ref, double omega, double radius) {
   if (v_ref < a.min_speed_mps) return 0.0;
   return 1.0 - omega * radius / v_ref;

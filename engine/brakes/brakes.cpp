@@ -316,7 +316,7 @@ double fastest_wheel_speed(const BrakeInputs& in) {
 void abs_wake(const BrakeParams& bp, BrakeState& s, const BrakeInputs& in) {
   if (s.ref.v_mps >= 0.0) return;
   s.ref.v_mps = bp.abs.true_reference ? in.true_speed_mps : fastest_wheel_speed(in);
-  s.ref.decel_mps2 = bp.abs.ref_decel_max_mps2 / bp.abs.ref_decel_factor;  // nothing learned yet
+  abs_reference_restart(bp.abs, s.ref);
   const PerWheel<double> omega = abs_control_speeds(bp.abs, in.omega_radps);
   for (int w = 0; w < kWheels; ++w) s.abs[w].omega_prev = omega[w];
 }
@@ -330,7 +330,7 @@ void abs_tick_all(const BrakeParams& bp, BrakeState& s, const BrakeInputs& in, d
     abs_reference_update(a, s.ref, fastest_wheel_speed(in), period);
   // The deceleration is learned within a brake application; without one the prior is the physical bound (a
   // coasting car's 0.3 m/s^2 would make the first cycles of the next application release far too much).
-  if (in.pedal_force_N <= 0.0) s.ref.decel_mps2 = a.ref_decel_max_mps2 / a.ref_decel_factor, s.ref.cycled = false;
+  if (in.pedal_force_N <= 0.0) abs_reference_restart(a, s.ref);
   if (!a.enabled) {
     s.valve.fill(kAbsApply);
     return;

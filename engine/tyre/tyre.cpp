@@ -121,7 +121,6 @@ double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, d
   return 2.0 * kCarcassDampingRatio * std::sqrt(k * spin_mass_per_load);
 }
 
-
 TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double lat_peak, double relaxation_long_m,
                              double relaxation_lat_m, double gravity) {
   const SurfaceFriction& f = curves.friction;

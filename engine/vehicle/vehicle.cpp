@@ -1,9 +1,10 @@
 // The seven-mass vehicle: equations of motion, RK4 step, contact clamping (eq. 4), brake stick.
 // Derivation in docs/vehicle.md. Kinematics: the body is a rigid body (CG position, ZYX angles,
 // world angular velocity as quasi-velocity); axles and wheel bottom nodes move vertically on their
-// own coordinates and horizontally with fixed body points, so the horizontal tyre forces load the
-// body at ground level (load transfer through the springs) and the mass matrix has a dense 6x6 body
-// block (solved through its 3x3 Schur complement) and a diagonal rest.
+// own coordinates and horizontally with fixed body points, so the mass matrix has a dense 6x6 body
+// block (solved through its 3x3 Schur complement) and a diagonal rest. The horizontal tyre forces act
+// at contact points that keep the design wheelbase and track (ContactArm), a CG height below the CG:
+// load transfer through the springs.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -255,7 +256,7 @@ double end_stops(const VehicleParams& p, const VehicleDerived& d, int w, double 
 // lever of the load transfer) plus the axle's position and half-track turned by the yaw alone (`plan`), so that
 // wheelbase and track stay at their design values as the body pitches and rolls. With both in the body frame the
 // wheelbase shrank by L (1 - cos theta) in a dive and grew back after the stop, which every held tyre then carried as
-// a wind-up of 15-55 % of its load (docs/vehicle.md, "Coming to rest").
+// a wind-up of 15-55 % of its load (docs/vehicle.md, "Kinematics" and "After rest").
 struct ContactArm {
   Vec3 drop, plan;
   Vec3 offset() const { return Vec3(drop.x() + plan.x(), drop.y() + plan.y(), drop.z()); }
@@ -331,7 +332,6 @@ void suspension(const Ctx& c, const StateIn& q, Work& k, Eval& ev) {
     const double s = side_of(w), ht = d.half_track[a];
     k.r_node[w] = k.R * d.s_node[w];
     k.r_top[w] = k.r_node[w] + p.wheel_radius_m * k.R.col(2);
-    k.arm[w] = contact_arm(d, k.R, k.tr, w);
     const Vec3& ra = k.r_top[w];
     const double z_top = k.pos.z() + ra.z(), z_top_rate = k.v.z() + (k.om.x() * ra.y() - k.om.y() * ra.x());
     k.z_end[w] = q.axle[a].z + s * ht * q.axle[a].roll;
@@ -359,8 +359,9 @@ void suspension(const Ctx& c, const StateIn& q, Work& k, Eval& ev) {
 
 // The wheels in passes (ground, radial tyre and contact, slip, forces): each pass has four independent chains of
 // divisions and square roots that the processor overlaps.
-bool wheel_grounds(const Ctx& c, const StateIn& q, const Work& k, Eval& ev) {
+bool wheel_grounds(const Ctx& c, const StateIn& q, Work& k, Eval& ev) {
   for (int w = 0; w < kWheels; ++w) {
+    k.arm[w] = contact_arm(c.d, k.R, k.tr, w);
     const Vec3 rn = k.arm[w].offset();
     WheelEval& we = ev.w[w];
     if (!wheel_ground(c, w, k.pos.x() + rn.x(), k.pos.y() + rn.y(), k.tr.cy, k.tr.sy, we.ground,

@@ -69,6 +69,9 @@ struct AbsReference {
 // The reference speed after elapsed_s, following the fastest wheel with a slope bounded by ref_decel_max and, once
 // the controller has cycled in this application (ref.cycled), by the deceleration it learned (AbsParams).
 void abs_reference_update(const AbsParams& a, AbsReference& ref, double v_candidate, double elapsed_s);
+// Nothing learned (a new brake application): the learned deceleration at ref_decel_max / ref_decel_factor, so the
+// bound it gives is the physical one, and not cycled.
+void abs_reference_restart(const AbsParams& a, AbsReference& ref);
 
 // Slip of eq. (9), 0 when the reference speed is below the control threshold.
 double abs_slip(const AbsParams& a, double v_ref, double omega, double radius);
