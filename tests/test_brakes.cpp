@@ -486,34 +486,44 @@ TEST_CASE("the hydraulics run on a clock of their own: the same pressures at any
   // A held pedal (600 N from t = 0), wheels at rest: the hydraulic sub-steps (control period / k) do not change
   // with the vehicle step, so the pressures at every 2 ms mark agree to round-off at 2, 0.5 and 0.3 ms (0.3 ms
   // does not divide the 0.4 ms sub-step: the outputs are interpolated between its boundaries); before, the grid
-  // and sub-step followed dt.
+  // and sub-step followed dt. The same with the pedal ramped (0 -> 600 N over 10-50 ms, each step given its rate):
+  // each sub-step sees the pedal at its midpoint. Holding each step's start value instead lagged the build-up by
+  // dt / 2 (at 2 ms against 0.5 ms: 0.27 against 0.28 bar 20 ms into Fig 15a's application, 2.1 against 4.0 bar
+  // at 26 ms), which moved the ABS's first decision and every later cycle with the step (issue 15, check-step).
   const BrakeParams bp = preset("compact_car", R"({"abs": false})");
-  auto marks = [&](double dt) {
+  auto marks = [&](double dt, bool ramp) {
     const BrakeModel m = compile_brakes(bp);
     BrakeState s;
     brakes_init(m, s);
     std::vector<double> p;
     BrakeInputs in;
     BrakeOutputs out;
+    auto pedal = [ramp](double t) { return ramp ? 600.0 * std::clamp((t - 0.01) / 0.04, 0.0, 1.0) : 600.0; };
     const int steps = static_cast<int>(0.1 / dt + 0.5);
     for (int k = 0; k < steps; ++k) {
       in.t_s = k * dt;
-      in.pedal_force_N = 600.0;
+      in.pedal_force_N = pedal(in.t_s);
+      in.pedal_rate_N_per_s = (pedal(in.t_s + dt) - in.pedal_force_N) / dt;
       brakes_advance(m, s, in, dt, out);
       const double t = (k + 1) * dt, mark = 2e-3 * std::round(t / 2e-3);
       if (std::abs(t - mark) < 1e-12) p.push_back(out.p_wheel_Pa[kFL]);
     }
     return p;
   };
-  const std::vector<double> ref = marks(2e-3);
-  REQUIRE(ref.size() == 50);
-  CHECK(ref.back() > 50e5);
-  for (double dt : {5e-4, 2.5e-4}) {
-    CAPTURE(dt);
-    const std::vector<double> p = marks(dt);
-    REQUIRE(p.size() == ref.size());
-    for (size_t i = 0; i < p.size(); ++i) CHECK(p[i] == doctest::Approx(ref[i]).epsilon(1e-12));
+  for (bool ramp : {false, true}) {
+    CAPTURE(ramp);
+    const std::vector<double> ref = marks(2e-3, ramp);
+    REQUIRE(ref.size() == 50);
+    CHECK(ref.back() > 50e5);
+    CHECK(ref[12] > 1e5);  // 26 ms: the ramp's build-up is under way
+    for (double dt : {5e-4, 2.5e-4}) {
+      CAPTURE(dt);
+      const std::vector<double> p = marks(dt, ramp);
+      REQUIRE(p.size() == ref.size());
+      for (size_t i = 0; i < p.size(); ++i) CHECK(p[i] == doctest::Approx(ref[i]).epsilon(1e-12));
+    }
   }
+  const std::vector<double> ref = marks(2e-3, false);
   // Between boundaries (dt 0.3 ms): the output lies on the line between the neighbouring 2 ms-run values.
   const BrakeModel m = compile_brakes(bp);
   BrakeState s;

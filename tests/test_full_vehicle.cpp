@@ -51,15 +51,20 @@ double mean_decel(const VehicleResults& r, double hi, double lo) {
   return (r.samples[a].speed_mps - r.samples[b].speed_mps) / (r.samples[b].t_s - r.samples[a].t_s);
 }
 
-// Control cycles (AbsCycleCounter) per second of wheel w while the speed is in [lo, hi) m/s.
+// Control cycles (AbsCycleCounter) per second of wheel w while the speed is in [lo, hi) m/s and the wheel is under
+// control (from its first release on): the pressure build-up before it is no cycle. From 100 km/h it takes 0.19 s
+// of the 1.3 s to 50 km/h on dry; counted from brake-on it diluted the front wheels' 5 cycles to 3.8 per second
+// once the hydraulics followed the pedal within the step (session 12: before, the build-up lagged by dt / 2).
 double cycles_per_s(const VehicleResults& r, int w, double hi, double lo) {
   AbsCycleCounter counter;
   double t = 0;
+  bool controlled = false;
   for (size_t i = 1; i < r.samples.size(); ++i) {
     const Sample& s = r.samples[i];
     const int before = counter.cycles;
     counter.add(s.w[w].abs_mode);
-    if (s.t_s <= r.totals.brake_on_t_s || s.speed_mps < lo || s.speed_mps >= hi) counter.cycles = before;
+    controlled = controlled || (s.t_s > r.totals.brake_on_t_s && s.w[w].abs_mode == kAbsRelease);
+    if (!controlled || s.speed_mps < lo || s.speed_mps >= hi) counter.cycles = before;
     else t += s.t_s - r.samples[i - 1].t_s;
   }
   REQUIRE(t > 0);

@@ -362,12 +362,24 @@ HydraulicSample sample_of(const BrakeModel& m, const BrakeState& s) {
   return h;
 }
 
-// Whole sub-steps of the hydraulic clock up to the first boundary at or after t (none if it is there already).
-void advance_to(const BrakeModel& m, BrakeState& s, double push_N, double t) {
+// The booster's output over a step, the pedal linear from the step's start: holding the start value lagged every
+// pressure build-up by dt / 2, so the ABS's first decisions (and every later cycle's phase) moved with dt. A
+// sub-step that straddles the step's end takes the ramp's continuation (its midpoint may lie past the end).
+struct PushOverStep {
+  const BrakeParams& bp;
+  double t0, pedal_N, rate_N_per_s;
+  double at(double t) const {
+    return booster_output_N(bp, std::max(0.0, pedal_N + rate_N_per_s * (t - t0)) * bp.pedal_ratio);
+  }
+};
+
+// Whole sub-steps of the hydraulic clock up to the first boundary at or after t (none if it is there already),
+// each with the push at its midpoint.
+void advance_to(const BrakeModel& m, BrakeState& s, const PushOverStep& push, double t) {
   const double until = t - kClockTolerance * m.dt_sub;
   while (static_cast<double>(s.sub_steps) * m.dt_sub < until) {
     if (static_cast<double>(s.sub_steps + 1) * m.dt_sub >= until) s.before = sample_of(m, s);  // the last one
-    substep(m, s, push_N, m.dt_sub);
+    substep(m, s, push.at((static_cast<double>(s.sub_steps) + 0.5) * m.dt_sub), m.dt_sub);
   }
 }
 
@@ -415,7 +427,7 @@ void brakes_init(const BrakeModel& m, BrakeState& s) {
 
 void brakes_advance(const BrakeModel& m, BrakeState& s, const BrakeInputs& in, double dt, BrakeOutputs& out) {
   const BrakeParams& bp = m.params;
-  const double push = booster_output_N(bp, std::max(0.0, in.pedal_force_N) * bp.pedal_ratio);
+  const PushOverStep push{bp, in.t_s, in.pedal_force_N, in.pedal_rate_N_per_s};
   const double end = in.t_s + dt, period = bp.abs.control_period_s;
   abs_wake(bp, s, in);
   // Every tick k P in [t, t + dt): the hydraulics are brought to it (a boundary of their clock), then the

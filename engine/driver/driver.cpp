@@ -252,7 +252,8 @@ DriverCommand driver_step(const Driver& d, const VehicleModel& vm, const DriverV
   DriverCommand c;
   c.engaged = d.drives();
   if (d.reaction) watch_trigger(*d.reaction, v, s);
-  const bool acting = d.reaction && s.action_t_s >= 0 && v.t_s >= s.action_t_s;
+  auto acting_at = [&](double t) { return d.reaction && s.action_t_s >= 0 && t >= s.action_t_s; };
+  const bool acting = acting_at(v.t_s);
   if (acting) {
     c.pedal_force_N = d.reaction->pedal_force_N.at(v.t_s - s.action_t_s);
   } else if (d.speed) {
@@ -261,6 +262,11 @@ DriverCommand driver_step(const Driver& d, const VehicleModel& vm, const DriverV
     c.pedal_force_N = d.pedal_force_N.at(v.t_s);
     c.throttle = d.throttle.at(v.t_s);
   }
+  const double end = v.t_s + dt;
+  const double pedal_end = acting_at(end) ? d.reaction->pedal_force_N.at(end - s.action_t_s)
+                           : d.speed      ? c.pedal_force_N
+                                          : d.pedal_force_N.at(end);
+  c.pedal_rate_N_per_s = (pedal_end - c.pedal_force_N) / dt;
   if (acting && !d.reaction->steering_wheel_rad.points.empty())
     c.steering_wheel_rad = d.reaction->steering_wheel_rad.at(v.t_s - s.action_t_s);
   else if (d.path)

@@ -46,6 +46,7 @@ BrakeInputs brake_inputs(const WorldVehicle& w, const VehicleSimState& s, double
   BrakeInputs bi;
   bi.t_s = t_s;
   bi.pedal_force_N = s.pedal_force_N;
+  bi.pedal_rate_N_per_s = s.command.pedal_rate_N_per_s;
   for (int i = 0; i < kWheels; ++i) bi.omega_radps[i] = s.vehicle_out.wheels[i].omega_radps;
   bi.wheel_radius_m = w.params().wheel_radius_m;
   bi.true_speed_mps = s.vehicle_out.speed_mps;

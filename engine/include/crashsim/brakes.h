@@ -13,6 +13,7 @@ namespace crashsim {
 struct BrakeInputs {
   double t_s = 0;             // the step's start on the caller's clock (steps x dt): the controller ticks at k P
   double pedal_force_N = 0;
+  double pedal_rate_N_per_s = 0;  // the pedal is linear over the step (0: held)
   PerWheel<double> omega_radps{};
   double wheel_radius_m = 0.3;
   double true_speed_mps = 0;  // for the ABS option that bypasses the reference-speed estimate

@@ -106,6 +106,9 @@ struct DriverView {
 
 struct DriverCommand {
   double pedal_force_N = 0, steering_wheel_rad = 0, throttle = 0;
+  // The pedal's rate over the step: a schedule is a known function of time (the brakes follow it linearly to the
+  // step's end); the speed holder's command is held (0).
+  double pedal_rate_N_per_s = 0;
   bool engaged = false;  // clutch may close (Driver::drives)
 };
 
