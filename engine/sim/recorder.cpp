@@ -89,7 +89,7 @@ void VehicleRecorder::brake_on(const VehicleSimState& s, double t_before, double
   const VehicleOutputs& v = s.vehicle_out;
   const double dt = m_.sim.dt_s;
   const double input_t =
-      s.pedal_force_N > 0 && (brake_input_t_ < 0 || t_before < brake_input_t_) ? t_before : brake_input_t_;
+      s.command.pedal_force_N > 0 && (brake_input_t_ < 0 || t_before < brake_input_t_) ? t_before : brake_input_t_;
   if (tot.brake_on_t_s >= 0 || input_t < 0 || input_t >= t) return;
   const double f = std::clamp((input_t - t_before) / dt, 0.0, 1.0);
   const Vec3 at = pos_before_ + f * (v.position - pos_before_);
@@ -119,7 +119,7 @@ void VehicleRecorder::wheels(const VehicleSimState& s, double t) {
       add_event(s, t, EventKind::first_lock, i);
     }
     // ABS counts as active only while the driver brakes: valve states without pedal force move no fluid.
-    if (!abs_seen_ && s.pedal_force_N > 0 && s.brake_out.abs_mode[i] != kAbsApply) {
+    if (!abs_seen_ && s.command.pedal_force_N > 0 && s.brake_out.abs_mode[i] != kAbsApply) {
       abs_seen_ = true;
       add_event(s, t, EventKind::abs_start);
     }

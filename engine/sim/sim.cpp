@@ -45,7 +45,7 @@ void init_vehicle(const Model& m, const WorldVehicle& w, VehicleSimState& s, Veh
 BrakeInputs brake_inputs(const WorldVehicle& w, const VehicleSimState& s, double t_s) {
   BrakeInputs bi;
   bi.t_s = t_s;
-  bi.pedal_force_N = s.pedal_force_N;
+  bi.pedal_force_N = s.command.pedal_force_N;
   bi.pedal_rate_N_per_s = s.command.pedal_rate_N_per_s;
   for (int i = 0; i < kWheels; ++i) bi.omega_radps[i] = s.vehicle_out.wheels[i].omega_radps;
   bi.wheel_radius_m = w.params().wheel_radius_m;
@@ -70,9 +70,9 @@ StepStatus step_vehicle(const Model& m, const WorldVehicle& w, double t_s, const
   DriverView view = driver_view(s, t_s);
   view.vehicle_positions_m = positions, view.vehicles = static_cast<int>(m.vehicles.size());
   s.command = driver_step(w.driver, w.vehicle_model, view, dt, s.driver, dk);
-  s.pedal_force_N = s.command.pedal_force_N;
   const PerWheel<double> capacity_before = s.brake_out.torque_capacity_Nm;
   brakes_advance(*w.brake_model, s.brakes, brake_inputs(w, s, t_s), dt, s.brake_out);
+  s.pedal_force_N = s.command.pedal_force_N + s.command.pedal_rate_N_per_s * dt;  // at the step's end, as the outputs
 
   s.inputs = VehicleInputs{};
   s.inputs.steering_wheel_rad = s.command.steering_wheel_rad;

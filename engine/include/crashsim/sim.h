@@ -16,7 +16,7 @@ struct VehicleSimState {
   BrakeState brakes;
   VehicleOutputs vehicle_out;
   BrakeOutputs brake_out;
-  double pedal_force_N = 0;
+  double pedal_force_N = 0;  // at the last step's end (the command holds its start and its rate)
   DriverState driver;
   DriverCommand command;  // the driver's, at the last step's start
   PowertrainState powertrain;
