@@ -9,7 +9,9 @@
 
 #include "case/parse_collision.h"
 #include "case/reader.h"
+#include "crashsim/case.h"
 #include "crashsim/collision.h"
+#include "crashsim/sim.h"
 #include "crashsim/vehicle.h"
 #include "presets.h"
 #include "support.h"
@@ -132,6 +134,8 @@ TEST_CASE("impulse: rigid bodies, oblique off-centre: momentum, energy, full and
     CHECK(T0 - kinetic(b1) - kinetic(b2) == doctest::Approx(c.energy_dissipated_J).epsilon(1e-9).scale(T0));
     CHECK(c.energy_dissipated_J > -1e-9 * T0);
     CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(1100.0 / 1500.0).epsilon(1e-12));
+    // At most (1 + e) times the points' relative speed (test "one collision: ...").
+    CHECK(c.delta_v_mps[0] + c.delta_v_mps[1] <= (1 + cp.restitution) * u0.norm() * (1 + 1e-12));
     const Vec3 J = ex.impulse, Jt = J - J.dot(n) * n;
     if (ex.sliding) {
       ++sliding;
@@ -782,5 +786,173 @@ TEST_CASE("soft contact: a re-contact at walking pace loads the crushed structur
     const double m_star = 1500.0 * 1100.0 / 2600.0;
     CHECK(c.energy_dissipated_J == doctest::Approx(0.5 * m_star * (1 - e * e) * 1.4 * 1.4).epsilon(0.1));
     CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(1100.0 / 1500.0).epsilon(1e-6));
+  }
+}
+
+namespace {
+
+// One impact on a frictionless road (no tyre, drag or rolling forces), both cars stepped by vehicle_step and the
+// contact once per step, until the first contact's record.
+struct OneImpact {
+  Collision rec;
+  bool ended = false;
+  double approach_mps = 0;                         // |u|, the contact points' relative speed at first contact
+  double energy_before_J = 0, energy_after_J = 0;  // both cars' kinetic, potential and elastic energy
+};
+
+double mechanical_energy(const Car& c, const VehicleEnv& env) {
+  VehicleOutputs out;
+  REQUIRE(vehicle_outputs(c.m, env, VehicleInputs{}, 1e-3, 0.0, c.s, out) == StepStatus::ok);
+  return out.energy_J;
+}
+
+OneImpact impact(Car a, Car b, const CollisionParams& cp, double dt) {
+  Plane road;
+  road.f = SurfaceFriction{0, 0, 0, 0, 0.17};
+  for (Car* c : {&a, &b}) c->p.drag_area_m2 = 0, c->p.rolling_resistance = 0, c->m = compile_vehicle(c->p);
+  VehicleEnv env;
+  env.terrain = &road;
+  VehicleInputs in;
+  VehicleOutputs out;
+  PairState st;
+  OneImpact r;
+  bool touched = false;
+  for (long k = 1; k <= std::lround(2.0 / dt) && !r.ended; ++k) {
+    REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
+    REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
+    const bool was_active = st.active;
+    const double before = mechanical_energy(a, env) + mechanical_energy(b, env);
+    const ContourContact cc = contour_contact(a.p, a.s, b.p, b.s);
+    const Vec3 u = point_velocity(a.s, cc.point) - point_velocity(b.s, cc.point);
+    r.ended = collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.rec);
+    if (!was_active && st.active && !touched) {
+      touched = true;
+      r.energy_before_J = before;
+      r.approach_mps = u.norm();
+    }
+  }
+  if (!r.ended) r.ended = collision_finish(cp, st, r.rec);
+  r.energy_after_J = mechanical_energy(a, env) + mechanical_energy(b, env);
+  return r;
+}
+
+}  // namespace
+
+// The physics of one collision (one contact): the contact impulse J changes the centres of mass by J / m1 and J / m2,
+// so delta-V1 / delta-V2 = m2 / m1, and delta-V1 + delta-V2 = |J| / m*. An instantaneous impulse along the normal
+// brings the points' normal approach u_n to -e u_n: |J| = (1 + e) u_n / (n K n) <= (1 + e) m* u_n (n K n >= 1 / m*,
+// equal for a central impact, less off-centre). Friction adds a tangential impulse: then the bound is the contact
+// points' whole relative speed, (1 + e) |u|. The kinetic energy the contact removes is the recorded dissipation: the
+// cars' mechanical energy after is at most what it was before less that (the suspension dissipates the rest), to the
+// RK4 step's energy error (below 1e-6 of the energy; measured slack 0.4 J to 360 J of 71 to 188 kJ).
+TEST_CASE("one collision: delta-V within (1 + e) of the approach, energy less the dissipation, both models") {
+  const Plane road;
+  struct Config {
+    const char* name;
+    double sedan_mps, compact_x, compact_y, compact_heading_deg, compact_mps, friction;
+    bool normal_bound;  // against (1 + e) u_n (else (1 + e) |u|)
+  };
+  const Config configs[] = {
+      // Central: the sedan's front into the back of the compact car at rest, collinear.
+      {"central rear-end", 15, 2.0 + 2.2 + 0.05, 0, 0, 0, 0.5, true},
+      // Eccentric: the compact car's front into the side of the sedan at rest, 0.8 m ahead of its CG.
+      {"eccentric side, no friction", 0, 0.8, 0.9 + 1.8 + 0.05, -90, 10, 0.0, true},
+      {"eccentric side, friction 0.5", 0, 0.8, 0.9 + 1.8 + 0.05, -90, 10, 0.5, true},
+      // The sedan driving past at 12 m/s: the points slide, the friction's impulse adds to the normal one.
+      {"eccentric sliding side, friction 0.5", 12, 0.8, 0.9 + 1.8 + 0.05, -90, 10, 0.5, false},
+  };
+  for (const CollisionModel model : {CollisionModel::impulse, CollisionModel::soft})
+    for (const Config& g : configs)
+      for (const double e : {0.1, 0.4}) {
+        CollisionParams cp;
+        cp.model = model;
+        cp.restitution = e;
+        cp.contact_friction = g.friction;
+        const Car a = car("mid_sedan", road, 0, 0, 0, g.sedan_mps);
+        const Car b = car("compact_car", road, g.compact_x, g.compact_y, g.compact_heading_deg, g.compact_mps);
+        const OneImpact r = impact(a, b, cp, 5e-4);
+        REQUIRE(r.ended);
+        const Collision& c = r.rec;
+        const double sum = c.delta_v_mps[0] + c.delta_v_mps[1];
+        const double bound = (1 + e) * (g.normal_bound ? c.closing_speed_mps : r.approach_mps);
+        const double slack = r.energy_before_J - c.energy_dissipated_J - r.energy_after_J;
+        MESSAGE((std::string(model == CollisionModel::soft ? "soft " : "impulse ") + g.name) << ", e " << e << ": dv "
+                << c.delta_v_mps[0] << " + " << c.delta_v_mps[1] << " = " << sum / bound << " of the bound, restitution "
+                << c.restitution << ", dissipated " << c.energy_dissipated_J << " J, energy slack " << slack << " J");
+        CHECK(sum <= bound * (1 + 1e-9));
+        CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(b.p.total_mass_kg() / a.p.total_mass_kg()).epsilon(1e-9));
+        CHECK(c.energy_dissipated_J > 0);
+        CHECK(slack >= -1e-6 * r.energy_before_J);
+      }
+}
+
+namespace {
+
+// The junction case (cases/reconstruction/junction_two_speeds.json at its own 45 and 45 km/h): the sedan's front
+// strikes the compact car's left side at a right angle, both drivers braking. With the impulse model the two stay
+// pressed together for 3 s after the impact, the sedan pushing the compact car across the road.
+struct JunctionRun {
+  std::vector<Collision> records;
+  std::vector<double> ends_s;  // when each record's contact ended
+};
+
+JunctionRun junction_run(const char* model) {
+  const std::string path = test::source_path("cases/reconstruction/junction_two_speeds.json");
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(read_file_bytes(path));
+  j["collision"]["model"] = model;
+  const Model m = load_case_text(j.dump(), path, test::case_options());
+  State s;
+  Scratch k(m);
+  init_state(m, s, k);
+  JunctionRun r;
+  while (s.t_s < m.sim.duration_s) {
+    REQUIRE(step(m, s, k) == StepStatus::ok);
+    if (s.pair_ended[0]) r.records.push_back(s.ended[0]), r.ends_s.push_back(s.t_s);
+  }
+  Collision last;
+  if (collision_finish(m.pair_collision[0], s.pairs[0], last)) r.records.push_back(last), r.ends_s.push_back(s.t_s);
+  return r;
+}
+
+double translational_energy(const std::array<Vec2, 2>& v, const std::array<double, 2>& mass) {
+  return 0.5 * (mass[0] * v[0].squaredNorm() + mass[1] * v[1].squaredNorm());
+}
+
+}  // namespace
+
+// Found in session 12: the impulse model exchanged an impulse with restitution on every step while the outlines
+// stayed overlapped (1533 of them over 3 s) and the record summed them: delta-V 45.4 / 61.8 km/h for a closing speed
+// of 40.2 km/h and e = 0.1, the momentum diagram's compact car leaving at 55 km/h (it arrived at 40). The record is
+// now the impact's (17.6 / 24.1 km/h); the later exchanges only stop the approach.
+TEST_CASE("junction case: two cars pressed together after a right-angle impact, one collision each contact") {
+  const std::array<double, 2> mass = {1500, 1100};
+  for (const char* model : {"impulse", "soft"}) {
+    const JunctionRun r = junction_run(model);
+    REQUIRE(!r.records.empty());
+    const Collision& c = r.records[0];
+    const double e = 0.1, sum = c.delta_v_mps[0] + c.delta_v_mps[1];
+    const double before = translational_energy(c.v_pre_mps, mass), after = translational_energy(c.v_post_mps, mass);
+    MESSAGE((std::string(model) + ": ") << r.records.size() << " records; the impact at " << c.t_s << " s, contact until "
+                  << r.ends_s[0] << " s: closing " << c.closing_speed_mps * 3.6 << " km/h, dv " << c.delta_v_mps[0] * 3.6
+                  << " / " << c.delta_v_mps[1] * 3.6 << " km/h, speeds " << c.v_pre_mps[0].norm() * 3.6 << " -> "
+                  << c.v_post_mps[0].norm() * 3.6 << ", " << c.v_pre_mps[1].norm() * 3.6 << " -> "
+                  << c.v_post_mps[1].norm() * 3.6 << " km/h, translational energy " << before << " -> " << after
+                  << " J, dissipated " << c.energy_dissipated_J << " J");
+    CHECK(c.closing_speed_mps * 3.6 == doctest::Approx(40.2).epsilon(0.01));
+    CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(mass[1] / mass[0]).epsilon(1e-9));
+    if (std::string(model) == "impulse") {
+      // Pressed together: one contact from the impact until they are at rest (3 s), one collision.
+      CHECK(r.records.size() == 1);
+      CHECK(r.ends_s[0] - c.t_s > 2.0);
+      // The sliding impact at first contact: its friction adds less than its eccentricity takes (41.7 of 44.2 km/h).
+      CHECK(sum <= (1 + e) * c.closing_speed_mps * (1 + 1e-9));
+      CHECK(c.restitution == doctest::Approx(e).epsilon(1e-9));
+    }
+    // Neither car leaves faster than it came; the motion the impulses give cannot hold more energy than they left
+    // (the bodies hardly turn before the impact, and the impact makes them spin).
+    CHECK(c.v_post_mps[1].norm() < c.v_pre_mps[1].norm());
+    CHECK(c.v_post_mps[0].norm() < c.v_pre_mps[0].norm());
+    CHECK(after <= before - c.energy_dissipated_J);
+    for (const Collision& q : r.records) CHECK(q.delta_v_mps[0] / q.delta_v_mps[1] == doctest::Approx(mass[1] / mass[0]).epsilon(1e-9));
   }
 }

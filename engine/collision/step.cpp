@@ -57,15 +57,17 @@ bool collision_step(const CollisionParams& params, const VehicleModel& m1, Vehic
   const Vec3 u = point_velocity(s1, c.point) - point_velocity(s2, c.point);
   const Mat3 K = point_compliance(m1, s1, c.point) + point_compliance(m2, s2, c.point);
   if (params.model == CollisionModel::impulse) {
-    const ImpulseExchange ex = impulse_exchange(K, u, n, params.restitution, params.contact_friction);
-    if (!ex.happened) return false;
+    // The overlap's first exchange is the impact: compression and restitution at first contact. While the outlines
+    // stay overlapped, later exchanges only stop the points' approach (no restitution): the tyres pressing the cars
+    // together, or the point moving over the overlap as the bodies turn (docs/collision.md). They act, but they are
+    // not the collision: its record is the impact's, as the tyre forces of a lasting contact are left out of it.
     const bool first = !st.active;
+    const ImpulseExchange ex =
+        impulse_exchange(K, u, n, first ? params.restitution : 0.0, params.contact_friction);
+    if (!ex.happened) return false;
     if (first) begin_contact(st, t_s, rigid_body(m1, s1), rigid_body(m2, s2), n, ex.closing_speed_mps);
     exchange(m1, s1, m2, s2, c.point, ex.impulse, u, K);
-    // The restitution is the main exchange's: later ones in the same overlap are the tyres pushing the points
-    // together again at walking pace.
-    add_to_contact(st, c.point, n, ex.impulse, ex.energy_dissipated_J,
-                   first ? ex.separating_speed_mps : st.separating_speed_mps);
+    if (first) add_to_contact(st, c.point, n, ex.impulse, ex.energy_dissipated_J, ex.separating_speed_mps);
     return false;
   }
   using namespace vs;
