@@ -277,13 +277,12 @@ TEST_CASE("check-step: converged exits 0, a step too coarse exits 4; step-check.
   CHECK(ch["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s0 - s1) / s1));
   CHECK(ch["stop_distance_pct"].get<double>() < 0.5);
   CHECK(ch["converged"] == true);
-  // The junction collision at 2 ms: the impulse is exchanged at the end of the first step in which the outlines
-  // overlap, so the impact's timing and point are first order in dt (the struck car's stop moves by 2 %). (Until
-  // session 12 the split-mu stop at 2 ms served here; it converges once the hydraulics follow the pedal's ramp.)
-  auto c = read_json(source_path("cases/collision/junction_right_angle.json"));
-  c["simulation"]["dt_s"] = 0.002;
+  // The two-speed junction collision at its 2 ms: after the impact the cars stay pressed together for seconds, and
+  // the impulse model's pressing exchanges at the step ends let the overlap creep by about a dt^2 / 2 a step, a
+  // first-order error (the compact's stop moves by 1.2 %; docs/collision.md). (Until session 12 the split-mu stop at
+  // 2 ms served here; it converges once the hydraulics follow the pedal's ramp within the step.)
+  auto c = read_json(source_path("cases/reconstruction/junction_two_speeds.json"));
   c["simulation"]["output_hz"] = 100;
-  c["road"]["import"]["file"] = source_path("cases/collision/junction_crossing.obj");
   write_text(dir + "/coarse.json", c.dump(2));
   const auto coarse = run_crashsim("check-step " + dir + "/coarse.json");
   CAPTURE(coarse.out);
