@@ -118,7 +118,7 @@ TEST_CASE("validation 2: a pressure step travels the line at the Korteweg speed"
   while (s.t < 3.0 * travel / a && arrival < 0.0) {
     in.t_s = s.t;
     brakes_advance(bp_m, s, in, bp_m.dt_sub, out);
-    const double p = ls.face_pl[g.n];
+    const double p = ls.valve_p;
     if (p >= 50 * kBar) arrival = prev_t + (s.t - prev_t) * (50 * kBar - prev_p) / (p - prev_p);
     prev_t = s.t;
     prev_p = p;
@@ -146,8 +146,7 @@ TEST_CASE("validation 3: sudden valve closure gives the Joukowsky surge rho a dv
   const BrakeModel shut_m = compile_brakes(shut);
   while (s.t < 0.15) in.t_s = s.t, brakes_advance(open_m, s, in, open_m.dt_sub, out);
   const LineState& ls = s.lines[kFL];
-  const int n = open_m.lines[kFL].n;
-  const double v0 = ls.flow[n] / open_m.lines[kFL].area, p0 = ls.face_pl[n];
+  const double v0 = ls.valve_flow / open_m.lines[kFL].area, p0 = ls.valve_p;
   CHECK(v0 > 1.0);
   const double a = korteweg_speed(1.7e9, 1050.0, 3.2e-3, 200e9, 0.7e-3);
   const double t_close = s.t;
@@ -155,9 +154,9 @@ TEST_CASE("validation 3: sudden valve closure gives the Joukowsky surge rho a dv
   while (s.t < t_close + 0.25 * 4.0 / a) {  // before line packing (friction) adds its slower rise
     in.t_s = s.t;
     brakes_advance(shut_m, s, in, shut_m.dt_sub, out);
-    p_max = std::max(p_max, ls.face_pl[n]);
+    p_max = std::max(p_max, ls.valve_p);
   }
-  CHECK(ls.flow[n] == 0.0);
+  CHECK(ls.valve_flow == 0.0);
   CHECK(p_max - p0 == doctest::Approx(1050.0 * a * v0).epsilon(0.05));
 }
 

@@ -59,6 +59,20 @@ void cavity_lumps(const BrakeModel& m, const BrakeState& s, int c, double& vol, 
   wall = m.lumped_wall[c];
 }
 
+// The cavity node's mixture modulus, and its pressure for the excess volume it holds (constants of the run where
+// its fluid is linear: what the relations give for a wall compliance of 0 / vol).
+double cavity_modulus(const BrakeModel& m, const BrakeState& s, int c, double vol, double wall) {
+  return m.cavity_modulus[c] > 0.0 ? m.cavity_modulus[c]
+                                   : fluid::bulk_modulus(m.params.fluid, wall / vol, s.cav_p[c]);
+}
+double cavity_pressure(const BrakeModel& m, const BrakeState& s, int c) {
+  double vol, wall;
+  cavity_lumps(m, s, c, vol, wall);
+  const double strain = s.cav_excess[c] / vol;
+  return m.cavity_compliance[c] > 0.0 ? fluid::liquid_pressure(m.params.fluid, m.cavity_compliance[c], strain)
+                                       : fluid::pressure(m.params.fluid, wall / vol, strain);
+}
+
 // Linear (air-free) pressures p = strain x stiffness, floored. Restrict pointers let the compiler vectorise the
 // loop; each cell's arithmetic is the scalar one, so the bits are too.
 void linear_pressures(int n, double floor_p, const double* __restrict strain, const double* __restrict stiffness,
@@ -124,7 +138,7 @@ void master_step(const BrakeModel& m, BrakeState& s, double push_N, double h, Pe
     beta[c] += leak_g[c];
     double vol, wall;
     cavity_lumps(m, s, c, vol, wall);
-    const double compliance = vol / fluid::bulk_modulus(bp.fluid, wall / vol, s.cav_p[c]) / h;
+    const double compliance = vol / cavity_modulus(m, s, c, vol, wall) / h;
     const double strain = s.cav_excess[c] / vol;
     b[c] = S * (1.0 + strain) / (compliance + beta[c]);  // p_c = a + b * (displacement rate)
     a[c] = (compliance * s.cav_p[c] - alpha[c]) / (compliance + beta[c]);
@@ -164,11 +178,7 @@ void master_step(const BrakeModel& m, BrakeState& s, double push_N, double h, Pe
   s.u2 = u2;
   s.x1 += h * u1;
   s.x2 += h * u2;
-  for (int c = 0; c < 2; ++c) {
-    double vol, wall;
-    cavity_lumps(m, s, c, vol, wall);
-    s.cav_p[c] = fluid::pressure(bp.fluid, wall / vol, s.cav_excess[c] / vol);
-  }
+  for (int c = 0; c < 2; ++c) s.cav_p[c] = cavity_pressure(m, s, c);
 }
 
 // Low-pressure accumulator: spring-loaded piston; once full it is as stiff as its end stop.
@@ -222,21 +232,18 @@ void pump_step(const BrakeModel& m, BrakeState& s, double h) {
 }
 
 // A face with a pinch loss or beside a cell held at a prescribed pressure (a reservoir: impedance 0).
-void special_face(const BrakeModel& m, LineState& ls, int w, int f, bool held) {
-  const LineGrid& g = m.lines[w];
+Face special_face(const LineGrid& g, const LineState& ls, int f, bool held) {
   const int k = held ? g.prescribed_cell : -2;
   const double zl = f - 1 == k ? 0.0 : ls.z[f - 1], zr = f == k ? 0.0 : ls.z[f];
   const bool pinch = f == g.pinch_face;
-  const Face fc = face_solve(ls.p[f - 1], ls.v[f - 1], zl, ls.p[f], ls.v[f], zr, pinch ? g.pinch_beta : 0.0,
-                             pinch && g.pinch_closed);
-  ls.flow[f] = g.area * fc.v;
-  ls.face_pl[f] = fc.pl;
-  ls.face_pr[f] = fc.pr;
+  return face_solve(ls.p[f - 1], ls.v[f - 1], zl, ls.p[f], ls.v[f], zr, pinch ? g.pinch_beta : 0.0,
+                    pinch && g.pinch_closed);
 }
 
 // One Godunov sub-step of a distributed line (at Courant 1 the method of characteristics); face 0's flow comes
 // from the master solve. Faces and cells in one pass: cell i is updated as soon as face i + 1 is known (the faces
-// read only the old cell values of their two sides), from face values held in registers.
+// read only the old cell values of their two sides), from face values held in registers; a face's right cell's
+// old values (and its z v) stay in registers as the next face's left cell.
 void line_step(const BrakeModel& m, BrakeState& s, int w, double h, double q0) {
   const BrakeParams& bp = m.params;
   const LineGrid& g = m.lines[w];
@@ -248,40 +255,45 @@ void line_step(const BrakeModel& m, BrakeState& s, int w, double h, double q0) {
   const double* z = ls.z.data();
   double* v = ls.v.data();
   double* strain = ls.strain.data();
-  ls.flow[0] = q0;  // the master end (a wall when the line is isolated)
-  double flow_left = q0, pr_left = p[0] + z[0] * (q0 / g.area - v[0]);
-  ls.face_pr[0] = pr_left;
-  const bool open = valve_mode(bp, s, w) == kAbsApply;
   const double decay = 1.0 / (1.0 + h * g.laminar_rate);
-  for (int f = 1; f <= n; ++f) {
-    double flow_right, pl_right, pr_right = 0.0;
-    if (f == n) {  // the inlet valve into the wheel cylinder (a reservoir at the caliper pressure during the sub-step)
-      const Face fe = face_solve(p[n - 1], v[n - 1], z[n - 1], s.p_wheel[w], 0.0, 0.0, g.valve_beta, !open);
-      flow_right = ls.flow[n] = g.area * fe.v;
-      pl_right = ls.face_pl[n] = fe.pl;
-    } else if (f == g.pinch_face || (held && f >= k && f <= k + 1)) {
-      special_face(m, ls, w, f, held);
-      flow_right = ls.flow[f], pl_right = ls.face_pl[f], pr_right = ls.face_pr[f];
-    } else {  // the exact linear acoustic Riemann solver
-      const double cl = p[f - 1] + z[f - 1] * v[f - 1], cr = p[f] - z[f] * v[f];
-      const double vf = (cl - cr) / (z[f - 1] + z[f]);
-      flow_right = ls.flow[f] = g.area * vf;
-      pl_right = ls.face_pl[f] = cl - z[f - 1] * vf;
-      pr_right = ls.face_pr[f] = cr + z[f] * vf;
-    }
-    const int i = f - 1;
-    strain[i] += h * (flow_left - flow_right) * g.inv_volume[i];
-    const double u = v[i] + h * (pr_left - pl_right) * g.inv_rho_dx[i];
+  // Cell i from its faces' flows, the pressures it sees there and its old velocity.
+  const auto cell = [&](int i, double flow_l, double flow_r, double pr_l, double pl_r, double v_old) {
+    strain[i] += h * (flow_l - flow_r) * g.inv_volume[i];
+    const double u = v_old + h * (pr_l - pl_r) * g.inv_rho_dx[i];
     v[i] = std::abs(u) < g.turbulent_speed
                ? u * decay
                : u / (1.0 + h * friction_rate(u, bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s));
+  };
+  // Face 0 is the master end (a wall when the line is isolated).
+  double flow_left = q0, pr_left = p[0] + z[0] * (q0 / g.area - v[0]);
+  double pc = p[0], zc = z[0], vc = v[0], zvc = zc * vc;  // the old values of the cell left of face f
+  for (int f = 1; f < n; ++f) {
+    const double pn = p[f], zn = z[f], vn = v[f], zvn = zn * vn;
+    double flow_right, pl_right, pr_right;
+    if (f == g.pinch_face || (held && f >= k && f <= k + 1)) {
+      const Face fc = special_face(g, ls, f, held);
+      flow_right = g.area * fc.v, pl_right = fc.pl, pr_right = fc.pr;
+    } else {  // the exact linear acoustic Riemann solver
+      const double cl = pc + zvc, cr = pn - zvn;
+      const double vf = (cl - cr) / (zc + zn);
+      flow_right = g.area * vf;
+      pl_right = cl - zc * vf;
+      pr_right = cr + zn * vf;
+    }
+    cell(f - 1, flow_left, flow_right, pr_left, pl_right, vc);
     flow_left = flow_right, pr_left = pr_right;
+    pc = pn, zc = zn, vc = vn, zvc = zvn;
   }
+  // Face n, the inlet valve into the wheel cylinder (a reservoir at the caliper pressure during the sub-step).
+  const Face fe = face_solve(pc, vc, zc, s.p_wheel[w], 0.0, 0.0, g.valve_beta, valve_mode(bp, s, w) != kAbsApply);
+  ls.valve_flow = g.area * fe.v;
+  ls.valve_p = fe.pl;
+  cell(n - 1, flow_left, ls.valve_flow, pr_left, ls.valve_p, vc);
   if (held) {
     s.prescribed_m3 += (g.prescribed_strain - strain[k]) / g.inv_volume[k];
     strain[k] = g.prescribed_strain;
   }
-  s.uptake_m3[w] += h * ls.flow[n];
+  s.uptake_m3[w] += h * ls.valve_flow;
 }
 
 void substep(const BrakeModel& m, BrakeState& s, double push_N, double h) {
@@ -300,7 +312,8 @@ void substep(const BrakeModel& m, BrakeState& s, double push_N, double h) {
   pump_step(m, s, h);
   for (int w = 0; w < kWheels; ++w) {
     if (bp.distributed_lines) update_line_pressures(bp, m.lines[w], s.lines[w]);
-    s.p_wheel[w] = fluid::caliper_pressure(bp.fluid, bp.calipers[w], s.uptake_m3[w], s.p_wheel[w]);
+    s.p_wheel[w] =
+        fluid::caliper_pressure(bp.fluid, bp.calipers[w], m.caliper_inverse[w], s.uptake_m3[w], s.p_wheel[w]);
   }
   ++s.sub_steps;
 }
@@ -407,9 +420,6 @@ void brakes_init(const BrakeModel& m, BrakeState& s) {
     ls.p.assign(g.n, 0.0);
     ls.v.assign(g.n, 0.0);
     ls.z = g.z;
-    ls.flow.assign(g.n + 1, 0.0);
-    ls.face_pl.assign(g.n + 1, 0.0);
-    ls.face_pr.assign(g.n + 1, 0.0);
   }
 }
 

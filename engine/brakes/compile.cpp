@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "brakes/fluid.h"
 #include "brakes/lines.h"
 #include "crashsim/brakes.h"
 
@@ -114,6 +115,7 @@ BrakeModel compile_brakes(const BrakeParams& bp) {
     const int c = primary ? 0 : 1;
     m.circuit_of[w] = c;
     m.lines[w] = compile_line(bp, w, m.dt_sub);
+    m.caliper_inverse[w] = fluid::caliper_inverse(bp.fluid, bp.calipers[w]);
     if (bp.isolated[w]) continue;
     ++m.pump_outlets[c];
     if (bp.distributed_lines) continue;
@@ -123,6 +125,11 @@ BrakeModel compile_brakes(const BrakeParams& bp) {
     m.lumped_volume[c] += A * line_length(l);
     m.lumped_wall[c] += A * (l.tube_length_m * korteweg_wall_compliance(l) + l.hose_length_m * hose_compliance(l));
   }
+  for (int c = 0; c < 2; ++c)
+    if (bp.fluid.air_fraction == 0.0 && m.lumped_wall[c] == 0.0) {
+      m.cavity_compliance[c] = fluid::liquid_compliance(bp.fluid, 0.0);
+      m.cavity_modulus[c] = fluid::bulk_modulus(bp.fluid, 0.0, 0.0);
+    }
   return m;
 }
 

@@ -11,7 +11,7 @@ double fluid_pressure(const BrakeFluid& f, double c_w, double e) { return fluid:
 double effective_bulk_modulus(const BrakeFluid& f, double c_w, double p) { return fluid::bulk_modulus(f, c_w, p); }
 double caliper_compliance(const BrakeFluid& f, const Caliper& c, double p) { return fluid::caliper_compliance(f, c, p); }
 double caliper_pressure(const BrakeFluid& f, const Caliper& c, double uptake, double p) {
-  return fluid::caliper_pressure(f, c, uptake, p);
+  return fluid::caliper_pressure(f, c, fluid::caliper_inverse(f, c), uptake, p);
 }
 
 // Thin elastic tube, free ends (Korteweg): compliance D / (E e).

@@ -19,10 +19,17 @@ inline double strain(const BrakeFluid& f, double c_w, double p) {
   return (1.0 - a) * p / f.bulk_modulus_Pa + a * p / (f.atmosphere_Pa + p) + c_w * p;
 }
 
+// The liquid's and the wall's strain per pascal: what strain() is in p without air.
+inline double liquid_compliance(const BrakeFluid& f, double c_w) {
+  return (1.0 - f.air_fraction) / f.bulk_modulus_Pa + c_w;
+}
+// The air-free inverse of strain, for the liquid_compliance c.
+inline double liquid_pressure(const BrakeFluid& f, double c, double e) { return std::max(e / c, min_gauge(f)); }
+
 // Inverse of strain: c p^2 + (c pa + alpha - e) p - e pa = 0, the root above -pa, in a cancellation-free form.
 inline double pressure(const BrakeFluid& f, double c_w, double e) {
-  const double c = (1.0 - f.air_fraction) / f.bulk_modulus_Pa + c_w;
-  if (f.air_fraction <= 0.0) return std::max(e / c, min_gauge(f));
+  const double c = liquid_compliance(f, c_w);
+  if (f.air_fraction <= 0.0) return liquid_pressure(f, c, e);
   const double pa = f.atmosphere_Pa;
   const double b = c * pa + f.air_fraction - e;
   const double disc = b * b + 4.0 * c * e * pa;
@@ -34,8 +41,8 @@ inline double pressure(const BrakeFluid& f, double c_w, double e) {
 
 // 1 / (d strain / d p): Wood-type mixture modulus in series with the wall compliance (Korteweg).
 inline double bulk_modulus(const BrakeFluid& f, double c_w, double p) {
+  if (f.air_fraction == 0.0) return 1.0 / liquid_compliance(f, c_w);  // the air term below is exactly zero
   const double liquid = (1.0 - f.air_fraction) / f.bulk_modulus_Pa;
-  if (f.air_fraction == 0.0) return 1.0 / (liquid + c_w);  // the air term below is exactly zero
   p = std::max(p, min_gauge(f));
   const double pa = f.atmosphere_Pa, g = pa + p;
   return 1.0 / (liquid + f.air_fraction * pa / (g * g) + c_w);
@@ -57,20 +64,27 @@ inline double caliper_compliance(const BrakeFluid& f, const Caliper& c, double p
   return stroke_compliance(c, p) + c.fluid_volume_m3 / bulk_modulus(f, 0.0, p);
 }
 
-// Air-free, uptake(p) is piecewise linear (clearance stroke, then pads and body), so it inverts in closed form.
-inline double caliper_pressure_liquid(const BrakeFluid& f, const Caliper& c, double uptake) {
+// Air-free, uptake(p) is piecewise linear (clearance stroke, then pads and body), so it inverts in closed form;
+// its constants once per caliper (BrakeModel::caliper_inverse).
+inline CaliperInverse caliper_inverse(const BrakeFluid& f, const Caliper& c) {
   const double fluid = c.fluid_volume_m3 / f.bulk_modulus_Pa;  // d(V strain)/dp
   const double clearance_volume = c.piston_area_m2 * c.pad_clearance_m;
-  const double knee = clearance_volume + fluid * c.seal_pressure_Pa;
-  const double p = clearance_volume > 0.0 && uptake < knee
-                       ? uptake / (clearance_volume / c.seal_pressure_Pa + fluid)
-                       : c.seal_pressure_Pa + (uptake - knee) / (c.compliance_m3_per_Pa + fluid);
+  CaliperInverse k;
+  k.clearance = clearance_volume > 0.0;
+  k.knee = clearance_volume + fluid * c.seal_pressure_Pa;
+  k.soft = clearance_volume / c.seal_pressure_Pa + fluid;
+  k.stiff = c.compliance_m3_per_Pa + fluid;
+  return k;
+}
+inline double caliper_pressure_liquid(const BrakeFluid& f, const Caliper& c, const CaliperInverse& k, double uptake) {
+  const double p = k.clearance && uptake < k.knee ? uptake / k.soft : c.seal_pressure_Pa + (uptake - k.knee) / k.stiff;
   return std::max(p, min_gauge(f));
 }
 
 // Uptake(p) is increasing with one kink; with air Newton from the last pressure converges in a few iterations.
-inline double caliper_pressure(const BrakeFluid& f, const Caliper& c, double uptake, double p) {
-  if (f.air_fraction <= 0.0) return fluid::caliper_pressure_liquid(f, c, uptake);
+inline double caliper_pressure(const BrakeFluid& f, const Caliper& c, const CaliperInverse& k, double uptake,
+                               double p) {
+  if (f.air_fraction <= 0.0) return fluid::caliper_pressure_liquid(f, c, k, uptake);
   p = std::max(p, min_gauge(f));
   for (int it = 0; it < 30; ++it) {
     const double r = stroke_volume(c, p) + c.fluid_volume_m3 * strain(f, 0.0, p) - uptake;

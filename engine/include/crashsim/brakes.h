@@ -113,6 +113,13 @@ struct LineGrid {
   double inertance = 0;                  // lumped: rho L / A
 };
 
+// An air-free caliper's uptake(p) is piecewise linear: the constants of its inverse (brakes/fluid.h).
+struct CaliperInverse {
+  double knee = 0;             // uptake at the seal pressure, m^3
+  double soft = 0, stiff = 0;  // uptake per pascal below the knee (clearance stroke) and above it (pads, body)
+  bool clearance = false;      // a clearance stroke before the pads touch
+};
+
 // The brake system compiled for a vehicle step: every grid, sub-step and map that follows from the parameters.
 // Constant for a run (held by the Model); the evolving state is BrakeState.
 struct BrakeModel {
@@ -124,16 +131,19 @@ struct BrakeModel {
   PerWheel<LineGrid> lines;
   PerWheel<int> circuit_of{};            // 0 primary, 1 secondary
   std::array<double, 2> lumped_volume{}, lumped_wall{};  // lumped: line volume, wall compliance x volume, per circuit
+  // Per circuit, the cavity fluid's strain per pascal and its modulus where they are constants of the run (an
+  // air-free fluid and no lumped line walls, as with distributed lines), else 0: evaluated at each sub-step.
+  std::array<double, 2> cavity_compliance{}, cavity_modulus{};
+  PerWheel<CaliperInverse> caliper_inverse{};
   std::array<int, 2> pump_outlets{};     // connected lines per circuit (the pump feeds their wheel ends)
 };
 
-// One line's evolving state: cell excess strain (volume per cell volume), pressure, velocity; face values of the
-// last sub-step.
+// One line's evolving state: cell excess strain (volume per cell volume), pressure, velocity; the inlet valve
+// face's values of the last sub-step.
 struct LineState {
   std::vector<double> strain, p, v;      // per cell
   std::vector<double> z;                 // per cell impedance (varies with pressure only with air)
-  std::vector<double> flow;              // per face, n + 1 (volume flow, m^3/s), last sub-step
-  std::vector<double> face_pl, face_pr;  // per face: pressure seen by the cell on its left / right
+  double valve_flow = 0, valve_p = 0;    // face n: volume flow (m^3/s), pressure the last cell sees there
   double lumped_flow = 0;                // lumped model: the line's volume flow
 };
 
