@@ -299,3 +299,60 @@ TEST_CASE("end stops and rim contact are conservative springs: energy kept when 
     CHECK(drift < 1e-4 * kinetic);
   }
 }
+
+namespace {
+// The mesh's samples without its planar_between: the footprint then takes its midpoint test at every crossing.
+struct SamplesOnly : Terrain {
+  const RoadMesh& m;
+  explicit SamplesOnly(const RoadMesh& mesh) : m(mesh) {}
+  bool sample(double x, double y, TerrainSample& out) const override { return m.sample(x, y, out); }
+};
+
+bool same_bits(const TerrainSample& a, const TerrainSample& b) {
+  return a.z == b.z && a.normal == b.normal && a.element == b.element && a.on_mesh == b.on_mesh &&
+         a.surface == b.surface && a.friction.mu_long_peak == b.friction.mu_long_peak;
+}
+}  // namespace
+
+TEST_CASE("planar_between: known on one plane away from bumps and the mesh edge; the footprint keeps every bit") {
+  for (const double crossfall : {0.0, 2.0}) {
+    CAPTURE(crossfall);
+    RoadSpec spec = straight(30, 0.5);
+    spec.bumps = {Bump{Bump::Profile::circular, 15, 0.9, 0.075, 0, -1e9, 1e9}};
+    spec.crossfall_pct = crossfall;
+    const RoadMesh m = build_road(spec, table());
+    const SamplesOnly plain(m);
+    const auto element = [&](double x, double y) { return m.locate(x, y); };
+    const auto across = [&](int e) {  // e and some neighbour of e
+      for (const double d : {0.01, 0.02, 0.05, 0.1, 0.2})
+        for (const double ang : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}) {
+          const RoadTriangle& t = m.triangles()[static_cast<size_t>(e)];
+          const RoadNode& n0 = m.nodes()[t.n[0]];
+          const int f = element(n0.x + d * std::cos(ang), n0.y + d * std::sin(ang));
+          if (f >= 0 && f != e && m.planar_between(e, f)) return true;
+        }
+      return false;
+    };
+    // Level elements share their normal's bits; cross-fallen ones round differently, so there it is not known.
+    if (crossfall == 0.0) CHECK(across(element(5.1, -1.2)));
+    CHECK_FALSE(m.planar_between(element(15.0, -1.2), element(15.1, -1.2)));  // on the bump
+    CHECK_FALSE(across(element(5.1, 3.45)));  // at the mesh edge (an off-road sample may be near)
+    CHECK_FALSE(m.planar_between(-1, element(5.1, -1.2)));
+    // Every footprint along a wheel's path over the bump and the lane, at two headings: the same bits as with the
+    // midpoint test at every crossing.
+    long differ = 0, known = 0;
+    for (const double heading : {0.0, 0.4})
+      for (double u = 1.0; u < 28.0; u += 0.0137) {
+        const double dx = std::cos(heading), dy = std::sin(heading), x = u, y = -2.5 + 0.05 * u;
+        TerrainSample g1, g2;
+        REQUIRE(footprint_ground(m, x, y, dx, dy, 0.095, 10, 4, g1));
+        REQUIRE(footprint_ground(plain, x, y, dx, dy, 0.095, 10, 4, g2));
+        differ += !same_bits(g1, g2);
+        TerrainSample a, b;
+        known += m.sample(x - 0.095 * dx, y - 0.095 * dy, a) && m.sample(x + 0.095 * dx, y + 0.095 * dy, b) &&
+                 a.element != b.element && m.planar_between(a.element, b.element);
+      }
+    CHECK(differ == 0);
+    if (crossfall == 0.0) CHECK(known > 100);  // the shortcut was taken
+  }
+}

@@ -93,7 +93,80 @@ RoadMesh::RoadMesh(std::vector<RoadNode> nodes, std::vector<RoadTriangle> triang
   }
   normals_ = Shared<Vec3>(std::move(normals));
   build_index();
+  build_planar();
   if (off_road_surface_ >= 0) build_off_road_field();
+}
+
+// Element x lies on element r's plane: the same normal bits, and its corners within 1e-12 m of r's plane at heights
+// below 10 km (so rounding in any height interpolated on either stays far below the footprint's 1e-9 m test).
+bool RoadMesh::same_plane(int r, int x) const {
+  const Vec3 &nr = normals_[r], &nx = normals_[x];
+  if (nr.x() != nx.x() || nr.y() != nx.y() || nr.z() != nx.z()) return false;
+  const Corners &a = corners_[r], &b = corners_[x];
+  const double gx = -nr.x() / nr.z(), gy = -nr.y() / nr.z();
+  for (int k = 0; k < 3; ++k) {
+    const double on = a.z[0] + gx * (b.x[k] - a.x[0]) + gy * (b.y[k] - a.y[0]);
+    if (!(std::abs(b.z[k] - on) <= 1e-12 && std::abs(b.z[k]) <= 1e4)) return false;
+  }
+  return true;
+}
+
+// planar_between(e, f) for f across an edge of e: their quadrilateral is strictly convex (a segment between points
+// within the inside tolerance of e and f stays within it of the pair), and every element listed in a grid cell
+// that either box reaches (widened by 1 um: any element a point near the pair can be sampled in) is on e's plane
+// with all three neighbours (no mesh edge, so no off-road sample, near the pair).
+void RoadMesh::build_planar() {
+  const size_t n = tris_.size();
+  std::vector<std::int32_t> cell_plane(static_cast<size_t>(nx_) * ny_, -1);  // an element of its one plane
+  for (size_t c = 0; c < cell_plane.size(); ++c) {
+    bool one = cell_start_[c] < cell_start_[c + 1];
+    const int r = one ? static_cast<int>(cell_tris_[cell_start_[c]]) : -1;
+    for (std::uint32_t k = cell_start_[c]; one && k < cell_start_[c + 1]; ++k) {
+      const int x = static_cast<int>(cell_tris_[k]);
+      one = same_plane(r, x) && neighbours_[3 * x] >= 0 && neighbours_[3 * x + 1] >= 0 && neighbours_[3 * x + 2] >= 0;
+    }
+    if (one) cell_plane[c] = r;
+  }
+  constexpr double kReach_m = 1e-6;
+  std::vector<bool> flat(n);
+  for (size_t e = 0; e < n; ++e) {
+    const Corners& k = corners_[e];
+    const auto cell = [&](double v, double o) { return static_cast<int>(std::floor((v - o) * inv_cell_)); };
+    const int i0 = cell(std::min({k.x[0], k.x[1], k.x[2]}) - kReach_m, origin_.x());
+    const int i1 = cell(std::max({k.x[0], k.x[1], k.x[2]}) + kReach_m, origin_.x());
+    const int j0 = cell(std::min({k.y[0], k.y[1], k.y[2]}) - kReach_m, origin_.y());
+    const int j1 = cell(std::max({k.y[0], k.y[1], k.y[2]}) + kReach_m, origin_.y());
+    bool ok = i0 >= 0 && j0 >= 0 && i1 < nx_ && j1 < ny_;
+    for (int j = j0; ok && j <= j1; ++j)
+      for (int i = i0; ok && i <= i1; ++i) {
+        const int r = cell_plane[static_cast<size_t>(j) * nx_ + i];
+        ok = r >= 0 && same_plane(r, static_cast<int>(e));
+      }
+    flat[e] = ok;
+  }
+  std::vector<std::uint8_t> across(3 * n, 0);
+  for (size_t e = 0; e < n; ++e)
+    for (int s = 0; s < 3; ++s) {
+      const int f = neighbours_[3 * e + s];
+      if (f < 0 || !flat[e] || !flat[static_cast<size_t>(f)]) continue;
+      const Corners &k = corners_[e], &l = corners_[static_cast<size_t>(f)];
+      const int u = (s + 1) % 3, v = (s + 2) % 3;  // the shared edge; s is e's corner opposite it
+      int q = 0;  // f's corner opposite it
+      while (q < 2 && ((l.x[q] == k.x[u] && l.y[q] == k.y[u]) || (l.x[q] == k.x[v] && l.y[q] == k.y[v]))) ++q;
+      const double px = k.x[s], py = k.y[s], qx = l.x[q], qy = l.y[q];
+      const double su = edge_fn(px, py, qx, qy, k.x[u], k.y[u]), sv = edge_fn(px, py, qx, qy, k.x[v], k.y[v]);
+      const double margin = 1e-6 * ((qx - px) * (qx - px) + (qy - py) * (qy - py));
+      across[3 * e + s] = (su > margin && sv < -margin) || (su < -margin && sv > margin);
+    }
+  planar_across_ = Shared<std::uint8_t>(std::move(across));
+}
+
+bool RoadMesh::planar_between(int a, int b) const {
+  if (a < 0 || static_cast<size_t>(a) >= tris_.size()) return false;
+  const size_t k = 3 * static_cast<size_t>(a);
+  for (int e = 0; e < 3; ++e)
+    if (neighbours_[k + e] == b) return planar_across_[k + e] != 0;
+  return false;
 }
 
 void RoadMesh::set_drawing(std::vector<RoadMarking> markings, std::vector<std::vector<Vec2>> bump_outlines) {
@@ -406,7 +479,8 @@ void RoadMesh::off_road(double x, double y, TerrainSample& out) const {
 size_t RoadMesh::memory_bytes() const {
   return nodes_.capacity() * sizeof(RoadNode) + tris_.size() * sizeof(RoadTriangle) +
          normals_.size() * sizeof(Vec3) + neighbours_.size() * sizeof(std::int32_t) + corners_.size() * sizeof(Corners) +
-         (cell_start_.size() + cell_tris_.size()) * sizeof(std::uint32_t) + corner_z_.size() * sizeof(float);
+         (cell_start_.size() + cell_tris_.size()) * sizeof(std::uint32_t) + corner_z_.size() * sizeof(float) +
+         planar_across_.size();
 }
 
 RoadMesh RoadMesh::with_friction(const SurfaceTable& surfaces, SurfaceFriction off_road) const {

@@ -55,6 +55,8 @@ void integrate(const Line& line, const LinePoint& a, const LinePoint& b, int dep
   TerrainSample g;
   LinePoint m;
   if (coplanar(a, b)) {
+    // Across an edge the mesh knows to be one plane the midpoint test below is certain to pass.
+    if (line.t.planar_between(a.element, b.element)) return acc.add(a, b);
     if (!line.at(0.5 * (a.s + b.s), a.element, g, m) || coplanar(a, m)) return acc.add(a, b);
     integrate(line, a, m, depth - 1, acc);
     return integrate(line, m, b, depth - 1, acc);

@@ -85,6 +85,7 @@ class RoadMesh : public Terrain {
            int off_road_surface = -1, SurfaceFriction off_road_friction = {});
 
   bool sample(double x, double y, TerrainSample& out) const override;  // O(1), thread-safe, no allocation
+  bool planar_between(int a, int b) const override;
   int locate(double x, double y) const;  // triangle index containing (x, y), -1 outside
 
   const std::vector<RoadNode>& nodes() const { return nodes_; }
@@ -97,7 +98,8 @@ class RoadMesh : public Terrain {
   Vec2 bbox_min() const { return bbox_min_; }
   Vec2 bbox_max() const { return bbox_max_; }
   size_t element_count() const { return tris_.size(); }
-  size_t memory_bytes() const;  // nodes, triangles, corners, normals, neighbours, cell index, off-road field
+  // Nodes, triangles, corners, normals, neighbours, planar flags, cell index, off-road field.
+  size_t memory_bytes() const;
   double cell_size_m() const { return cell_; }
   int off_road_surface() const { return off_road_surface_; }  // -1: no ground outside the mesh
   // Throws InputError when two footprints overlap (imported meshes; generated ones are correct by construction).
@@ -144,6 +146,7 @@ class RoadMesh : public Terrain {
   Shared<Corners> corners_;
   Shared<Vec3> normals_;              // per triangle, unit, z > 0
   Shared<std::int32_t> neighbours_;   // 3 per triangle: across the edge opposite node e; -1 none
+  Shared<std::uint8_t> planar_across_;  // 3 per triangle: planar_between it and that neighbour (build_planar)
   std::vector<std::string> surface_names_;
   std::vector<RoadMarking> markings_;
   std::vector<std::vector<Vec2>> bump_outlines_;
@@ -161,6 +164,8 @@ class RoadMesh : public Terrain {
   void sort_cells_by_overlap(const std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& cell_tris) const;
   void build_neighbours();
   void build_off_road_field();
+  void build_planar();
+  bool same_plane(int r, int x) const;
   // A hinted element is taken without a search when every edge function of the point exceeds this: the point
   // is then farther inside it than any element's inside tolerance reaches, so locate() would find it too.
   double hint_edge_min_ = 0;

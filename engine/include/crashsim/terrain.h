@@ -30,6 +30,12 @@ class Terrain {
   // Fills `out` for the point (x, y); returns false when there is no ground there at all.
   // Must be thread-safe and must not allocate.
   virtual bool sample(double x, double y, TerrainSample& out) const = 0;
+  // True when a and b are elements across one edge whose every point of a segment between them samples on one
+  // plane, so that the footprint needs no midpoint check there (the road mesh knows it; false: not known).
+  virtual bool planar_between(int a, int b) const {
+    (void)a, (void)b;
+    return false;
+  }
 };
 
 }  // namespace crashsim
