@@ -107,7 +107,12 @@ TyreCurves tyre_curves(const SurfaceFriction& f) {
 void TyreCurveMemo::refresh(const SurfaceFriction& f) {
   curves = tyre_curves(f);
   valid = true;
-  damping_valid_ = false;
+  damping_valid_ = standstill_valid_ = false;
+}
+
+double standstill_stiffness_long(const TyreCurves& c, double relaxation_long_m, double gravity) {
+  const double kx = c.lon.initial_slope() * c.lon.rho_slide / relaxation_long_m;
+  return std::sqrt(kx / gravity);
 }
 
 void TyreCurveMemo::refresh_damping(double relaxation_long_m, double spin_mass_per_load) {
@@ -155,9 +160,10 @@ TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double
   const double fade = std::max(0.0, 1.0 - s.ref_speed * (1.0 / kLowSpeed_mps));
   if (fade > 0) {
     // Critical-ish damping of the body mass (fz / g per unit load) on the tyre's standstill spring.
-    const double kx = curves.lon.initial_slope() * rho_slide / relaxation_long_m;
+    const double rate_x = s.standstill_long >= 0 ? s.standstill_long
+                                                 : standstill_stiffness_long(curves, relaxation_long_m, gravity);
     const double ky = curves.lat.initial_slope() / (lat_peak * relaxation_lat_m);
-    c.fx -= fade * 2.0 * kLowSpeedDampingRatio * std::sqrt(kx / gravity) * s.slip_vel_long;
+    c.fx -= fade * 2.0 * kLowSpeedDampingRatio * rate_x * s.slip_vel_long;
     c.fy -= fade * 2.0 * kLowSpeedDampingRatio * std::sqrt(ky / gravity) * s.slip_vel_lat;
   }
   // Never more than the peak-friction ellipse.

@@ -39,6 +39,9 @@ TyreCurves tyre_curves(const SurfaceFriction&);
 // A wheel's last curves, recomputed only when the friction data under the wheel change (bitwise): results
 // do not depend on whether it hits. A cache (VehicleScratch keeps one per wheel across steps).
 // The hits are inline (the vehicle's derivative asks every wheel at every evaluation), the misses out of line.
+// sqrt(k_x / g): the low-speed damping's fore-aft rate, k_x the standstill stiffness per unit load (1/m).
+double standstill_stiffness_long(const TyreCurves& c, double relaxation_long_m, double gravity);
+
 struct TyreCurveMemo {
   TyreCurves curves;
   bool valid = false;
@@ -56,12 +59,23 @@ struct TyreCurveMemo {
       refresh_damping(relaxation_long_m, spin_mass_per_load);
     return damping_;
   }
+  // standstill_stiffness_long of the same curves, likewise kept (two divisions and a square root per wheel and
+  // evaluation below 0.5 m/s otherwise).
+  double standstill_long(double relaxation_long_m, double gravity) {
+    if (!standstill_valid_ || relaxation_long_m != standstill_relaxation_ || gravity != standstill_gravity_) {
+      standstill_ = standstill_stiffness_long(curves, relaxation_long_m, gravity);
+      standstill_relaxation_ = relaxation_long_m, standstill_gravity_ = gravity, standstill_valid_ = true;
+    }
+    return standstill_;
+  }
 
  private:
   void refresh(const SurfaceFriction& f);
   void refresh_damping(double relaxation_long_m, double spin_mass_per_load);
   double damping_ = 0, damping_relaxation_ = 0, damping_spin_mass_ = 0;
   bool damping_valid_ = false;
+  double standstill_ = 0, standstill_relaxation_ = 0, standstill_gravity_ = 0;
+  bool standstill_valid_ = false;
 };
 
 struct TyreSlip {
@@ -72,6 +86,9 @@ struct TyreSlip {
   double ref_speed = 0;      // contact speed used for the low-speed damping fade, m/s
   double defl_rate_long = 0; // rate of the carcass's fore-aft deflection, m/s
   double carcass_damping = 0; // fore-aft carcass damping per unit load, s/m
+  // sqrt(k_x / g), k_x the standstill fore-aft stiffness per unit load (TyreCurveMemo::standstill_long); < 0:
+  // tyre_coefficients computes it
+  double standstill_long = -1;
 };
 
 // Force per unit normal load in the wheel frame (x along the wheel heading, y to its left).
