@@ -381,9 +381,9 @@ HydraulicSample sample_of(const BrakeModel& m, const BrakeState& s) {
 struct PushOverStep {
   const BrakeParams& bp;
   double t0, pedal_N, rate_N_per_s;
-  double at(double t) const {
-    return booster_output_N(bp, std::max(0.0, pedal_N + rate_N_per_s * (t - t0)) * bp.pedal_ratio);
-  }
+  double held = push(pedal_N);  // a held pedal (most steps) needs the booster once
+  double push(double pedal) const { return booster_output_N(bp, std::max(0.0, pedal) * bp.pedal_ratio); }
+  double at(double t) const { return rate_N_per_s == 0.0 ? held : push(pedal_N + rate_N_per_s * (t - t0)); }
 };
 
 // Whole sub-steps of the hydraulic clock up to the first boundary at or after t (none if it is there already),
