@@ -107,22 +107,30 @@ TyreCurves tyre_curves(const SurfaceFriction& f) {
 void TyreCurveMemo::refresh(const SurfaceFriction& f) {
   curves = tyre_curves(f);
   valid = true;
-  damping_valid_ = standstill_valid_ = false;
+  constants_valid_ = false;
 }
+
+void TyreCurveMemo::refresh_constants(double relaxation_long_m, double spin_mass_per_load, double gravity) {
+  constants_.carcass_damping = carcass_damping_per_load(curves, relaxation_long_m, spin_mass_per_load);
+  constants_.standstill_long = standstill_stiffness_long(curves, relaxation_long_m, gravity);
+  relaxation_ = relaxation_long_m, spin_mass_ = spin_mass_per_load, gravity_ = gravity;
+  constants_valid_ = true;
+}
+
+namespace {
+// The carcass's fore-aft stiffness at standstill per unit load (1/m): the curve's initial slope over the relaxation
+// length.
+double standstill_stiffness_per_load(const TyreCurves& c, double relaxation_long_m) {
+  return c.lon.initial_slope() * c.lon.rho_slide / relaxation_long_m;
+}
+}  // namespace
 
 double standstill_stiffness_long(const TyreCurves& c, double relaxation_long_m, double gravity) {
-  const double kx = c.lon.initial_slope() * c.lon.rho_slide / relaxation_long_m;
-  return std::sqrt(kx / gravity);
-}
-
-void TyreCurveMemo::refresh_damping(double relaxation_long_m, double spin_mass_per_load) {
-  damping_ = carcass_damping_per_load(curves, relaxation_long_m, spin_mass_per_load);
-  damping_relaxation_ = relaxation_long_m, damping_spin_mass_ = spin_mass_per_load;
-  damping_valid_ = true;
+  return std::sqrt(standstill_stiffness_per_load(c, relaxation_long_m) / gravity);
 }
 
 double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, double spin_mass_per_load) {
-  const double k = c.lon.initial_slope() * c.lon.rho_slide / relaxation_long_m;  // per unit load, 1/m
+  const double k = standstill_stiffness_per_load(c, relaxation_long_m);
   return 2.0 * kCarcassDampingRatio * std::sqrt(k * spin_mass_per_load);
 }
 

@@ -443,8 +443,9 @@ void wheel_slip(const Ctx& c, const StateIn& q, Work& k, Eval& ev, const Rates& 
     ts.ref_speed = we.ref_speed;
     TyreCurveMemo& memo = (*ev.curves)[w];
     k.curves[w] = &memo.get(we.ground.friction);
-    ts.carcass_damping = memo.carcass_damping(p.relaxation_length_long_m, c.d.spin_mass_per_load);
-    ts.standstill_long = memo.standstill_long(p.relaxation_length_long_m, c.d.g);
+    const TyreCurveMemo::Constants& tc = memo.constants(p.relaxation_length_long_m, c.d.spin_mass_per_load, c.d.g);
+    ts.carcass_damping = tc.carcass_damping;
+    ts.standstill_long = tc.standstill_long;
     ts.defl_rate_long = deflection_rate_long(*k.curves[w], slip_vx, we.ref_speed, ts.slip_long, ts.carcass_damping);
     dq.wheel[w].defl_long = ts.defl_rate_long;
     dq.wheel[w].defl_lat = we.vy - we.ref_speed * ts.tan_slip_angle;

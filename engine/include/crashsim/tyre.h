@@ -52,30 +52,25 @@ struct TyreCurveMemo {
       refresh(f);
     return curves;
   }
-  // carcass_damping_per_load of the curves get() returned last, kept with them: recomputed only when they or
-  // the tyre's two constants change (a square root per wheel and derivative evaluation otherwise).
-  double carcass_damping(double relaxation_long_m, double spin_mass_per_load) {
-    if (!damping_valid_ || relaxation_long_m != damping_relaxation_ || spin_mass_per_load != damping_spin_mass_)
-      refresh_damping(relaxation_long_m, spin_mass_per_load);
-    return damping_;
-  }
-  // standstill_stiffness_long of the same curves, likewise kept (two divisions and a square root per wheel and
-  // evaluation below 0.5 m/s otherwise).
-  double standstill_long(double relaxation_long_m, double gravity) {
-    if (!standstill_valid_ || relaxation_long_m != standstill_relaxation_ || gravity != standstill_gravity_) {
-      standstill_ = standstill_stiffness_long(curves, relaxation_long_m, gravity);
-      standstill_relaxation_ = relaxation_long_m, standstill_gravity_ = gravity, standstill_valid_ = true;
-    }
-    return standstill_;
+  // The tyre's per-load constants for the curves get() returned last, kept with them: recomputed only when they or
+  // the tyre's constants change (square roots and divisions per wheel and derivative evaluation otherwise).
+  struct Constants {
+    double carcass_damping = 0;  // carcass_damping_per_load
+    double standstill_long = 0;  // standstill_stiffness_long
+  };
+  const Constants& constants(double relaxation_long_m, double spin_mass_per_load, double gravity) {
+    if (!constants_valid_ || relaxation_long_m != relaxation_ || spin_mass_per_load != spin_mass_ ||
+        gravity != gravity_)
+      refresh_constants(relaxation_long_m, spin_mass_per_load, gravity);
+    return constants_;
   }
 
  private:
   void refresh(const SurfaceFriction& f);
-  void refresh_damping(double relaxation_long_m, double spin_mass_per_load);
-  double damping_ = 0, damping_relaxation_ = 0, damping_spin_mass_ = 0;
-  bool damping_valid_ = false;
-  double standstill_ = 0, standstill_relaxation_ = 0, standstill_gravity_ = 0;
-  bool standstill_valid_ = false;
+  void refresh_constants(double relaxation_long_m, double spin_mass_per_load, double gravity);
+  Constants constants_;
+  double relaxation_ = 0, spin_mass_ = 0, gravity_ = 0;
+  bool constants_valid_ = false;
 };
 
 struct TyreSlip {
@@ -86,7 +81,7 @@ struct TyreSlip {
   double ref_speed = 0;      // contact speed used for the low-speed damping fade, m/s
   double defl_rate_long = 0; // rate of the carcass's fore-aft deflection, m/s
   double carcass_damping = 0; // fore-aft carcass damping per unit load, s/m
-  // sqrt(k_x / g), k_x the standstill fore-aft stiffness per unit load (TyreCurveMemo::standstill_long); < 0:
+  // sqrt(k_x / g), k_x the standstill fore-aft stiffness per unit load (TyreCurveMemo::constants); < 0:
   // tyre_coefficients computes it
   double standstill_long = -1;
 };
