@@ -820,15 +820,18 @@ OneImpact impact(Car a, Car b, const CollisionParams& cp, double dt) {
   for (long k = 1; k <= std::lround(2.0 / dt) && !r.ended; ++k) {
     REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
     REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
-    const bool was_active = st.active;
-    const double before = mechanical_energy(a, env) + mechanical_energy(b, env);
-    const ContourContact cc = contour_contact(a.p, a.s, b.p, b.s);
-    const Vec3 u = point_velocity(a.s, cc.point) - point_velocity(b.s, cc.point);
+    // Until the first contact: the energy and approach this step's contact would start from.
+    double before = 0, approach = 0;
+    if (!touched) {
+      before = mechanical_energy(a, env) + mechanical_energy(b, env);
+      const ContourContact cc = contour_contact(a.p, a.s, b.p, b.s);
+      approach = (point_velocity(a.s, cc.point) - point_velocity(b.s, cc.point)).norm();
+    }
     r.ended = collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.rec);
-    if (!was_active && st.active && !touched) {
+    if (!touched && st.active) {
       touched = true;
       r.energy_before_J = before;
-      r.approach_mps = u.norm();
+      r.approach_mps = approach;
     }
   }
   if (!r.ended) r.ended = collision_finish(cp, st, r.rec);
@@ -894,6 +897,8 @@ namespace {
 struct JunctionRun {
   std::vector<Collision> records;
   std::vector<double> ends_s;  // when each record's contact ended
+  std::array<double, 2> mass{};
+  double restitution = 0;
 };
 
 JunctionRun junction_run(const char* model) {
@@ -905,6 +910,8 @@ JunctionRun junction_run(const char* model) {
   Scratch k(m);
   init_state(m, s, k);
   JunctionRun r;
+  for (int v = 0; v < 2; ++v) r.mass[v] = m.vehicles[v].params().total_mass_kg();
+  r.restitution = m.pair_collision[0].restitution;
   while (s.t_s < m.sim.duration_s) {
     REQUIRE(step(m, s, k) == StepStatus::ok);
     if (s.pair_ended[0]) r.records.push_back(s.ended[0]), r.ends_s.push_back(s.t_s);
@@ -920,17 +927,18 @@ double translational_energy(const std::array<Vec2, 2>& v, const std::array<doubl
 
 }  // namespace
 
-// Found in session 12: the impulse model exchanged an impulse with restitution on every step while the outlines
+// Found in session 11, fixed in session 12: the impulse model exchanged an impulse with restitution on every step while the outlines
 // stayed overlapped (1533 of them over 3 s) and the record summed them: delta-V 45.4 / 61.8 km/h for a closing speed
 // of 40.2 km/h and e = 0.1, the momentum diagram's compact car leaving at 55 km/h (it arrived at 40). The record is
 // now the impact's (17.6 / 24.1 km/h); the later exchanges only stop the approach.
 TEST_CASE("junction case: two cars pressed together after a right-angle impact, one collision each contact") {
-  const std::array<double, 2> mass = {1500, 1100};
   for (const char* model : {"impulse", "soft"}) {
     const JunctionRun r = junction_run(model);
     REQUIRE(!r.records.empty());
+    REQUIRE(r.restitution == 0.1);
     const Collision& c = r.records[0];
-    const double e = 0.1, sum = c.delta_v_mps[0] + c.delta_v_mps[1];
+    const std::array<double, 2>& mass = r.mass;
+    const double e = r.restitution, sum = c.delta_v_mps[0] + c.delta_v_mps[1];
     const double before = translational_energy(c.v_pre_mps, mass), after = translational_energy(c.v_post_mps, mass);
     MESSAGE((std::string(model) + ": ") << r.records.size() << " records; the impact at " << c.t_s << " s, contact until "
                   << r.ends_s[0] << " s: closing " << c.closing_speed_mps * 3.6 << " km/h, dv " << c.delta_v_mps[0] * 3.6
