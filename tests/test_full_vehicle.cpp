@@ -499,12 +499,12 @@ RestRun run_to_rest(const std::string& preset, double after_rest_s = 2.0, Model*
   c.stop_at_rest = false;
   c.after_rest_s = after_rest_s;
   RestRun r{run_stop(c, model), -1};
-  // The first standstill: below 0.02 m/s, or the motion along the heading turning round while slower than 0.5 m/s
-  // (samples every 0.5 ms; the speed can fall through the 0.02 band between two of them).
+  // The first standstill: below 0.02 m/s, or the velocity turning round while slower than 0.5 m/s (samples every
+  // 0.5 ms; the speed can fall through the 0.02 band between two of them; the heading hardly turns in 0.5 ms).
   const auto& smp = r.run.vehicles[0].samples;
   for (size_t i = 1; i < smp.size() && r.rest < 0; ++i)
     if (smp[i].t_s > r.run.vehicles[0].totals.brake_on_t_s &&
-        (smp[i].speed_mps < 0.02 || (smp[i].vx_mps * smp[i - 1].vx_mps < 0 && smp[i].speed_mps < 0.5)))
+        (smp[i].speed_mps < 0.02 || (smp[i].vx_mps * smp[i - 1].vx_mps + smp[i].vy_mps * smp[i - 1].vy_mps < 0 && smp[i].speed_mps < 0.5)))
       r.rest = static_cast<int>(i);
   REQUIRE(r.rest > 0);
   return r;

@@ -6,12 +6,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
 #include "alloc_counter.h"
 #include "crashsim/parallel.h"
 #include "crashsim/sim.h"
+#include "presets.h"
+#include "sim/recorder.h"
 #include "support.h"
 
 namespace fs = std::filesystem;
@@ -165,4 +168,63 @@ TEST_CASE("a copy of State is a checkpoint: resumed with a fresh Scratch, two ve
   }
   CHECK(differing == 0);
   CHECK(contact_steps > 0);  // the resumed part includes the impact
+}
+
+namespace {
+
+// One vehicle's recorder fed with ground velocities v(t) (world x, y; m/s) at dt 2 ms, the position integrated
+// from them and the heading turning at `yaw_rate`; returns the first standstill's time (stop_t_s, -1 for none).
+double first_standstill(const std::function<Vec3(double)>& v, double yaw_rate, double duration) {
+  const Model m = test::preset_case("compact_car");
+  State s;
+  Scratch k;
+  init_state(m, s, k);
+  VehicleResults out;
+  VehicleRecorder rec(m, 0, s.vehicles[0], out);
+  VehicleSimState st = s.vehicles[0];
+  const double dt = 0.002;
+  double t = 0;
+  for (long i = 1; i <= std::lround(duration / dt); ++i) {
+    t = i * dt;
+    VehicleOutputs& o = st.vehicle_out;
+    o.velocity_world = v(t);
+    o.position += o.velocity_world * dt;
+    o.yaw_rad = yaw_rate * t;
+    o.speed_mps = o.velocity_world.head<2>().norm();
+    o.vx_mps = std::cos(o.yaw_rad) * o.velocity_world.x() + std::sin(o.yaw_rad) * o.velocity_world.y();
+    o.vy_mps = -std::sin(o.yaw_rad) * o.velocity_world.x() + std::cos(o.yaw_rad) * o.velocity_world.y();
+    rec.observe(st, t - dt, t, false);
+    rec.observe_rest(st, t);
+  }
+  rec.finish_samples(st, t, EndReason::rest);
+  return out.totals.stop_t_s;
+}
+
+}  // namespace
+
+// Found in session 13 (collision/junction_right_angle.json): after the impact the compact car slid sideways at
+// 0.26 m/s while its heading turned past its path; its motion along the heading turned round, which was taken for
+// a standstill, and a later swing at 0.53 m/s (at 1 ms, 0.37 m/s at 2 ms) for moving off: its stop moved 2 %.
+TEST_CASE("the first standstill: the ground velocity turning round, not the heading's part of it; moving off is distance") {
+  SUBCASE("a braked car whose speed passes through zero between two steps stood still there") {
+    // 0.025 m/s at t = 1.000 s, -0.025 m/s one step later: no step lands below 0.02 m/s.
+    const double t0 = first_standstill([](double t) { return Vec3(t < 1.001 ? 0.025 : -0.025 * std::exp(-(t - 1.002) / 0.05), 0, 0); }, 0, 2.0);
+    CHECK(t0 == doctest::Approx(1.002));
+  }
+  SUBCASE("a car sliding sideways while its heading turns past its path has not") {
+    // 0.3 m/s along y, decaying to rest from 1.5 s; the heading turns at 3 rad/s, so the velocity's part along it
+    // changes sign every pi / 3 s (first at 1.05 s).
+    const double t0 = first_standstill([](double t) { return Vec3(0, t < 1.5 ? 0.3 : 0.3 * std::exp(-(t - 1.5) / 0.1), 0); },
+                                       -3.0, 3.0);
+    CHECK(t0 > 1.5 + 0.1 * std::log(0.3 / 0.02) - 0.003);
+    CHECK(t0 < 1.5 + 0.1 * std::log(0.3 / 0.02) + 0.003);
+  }
+  SUBCASE("rocking at up to 0.6 m/s within 4 cm after it is not moving off; 0.3 m away is") {
+    // Stopped at 1 s (speed falls through 0.02 m/s), then rocks: 0.6 m/s peak, amplitude 0.6 / (2 pi 2.4) = 4 cm.
+    auto rock = [](double t) { return Vec3(t < 1.0 ? 1.0 - t : 0.6 * std::sin(2 * M_PI * 2.4 * (t - 1.0)) * std::exp(-(t - 1.0)), 0, 0); };
+    CHECK(first_standstill(rock, 0, 6.0) == doctest::Approx(0.981).epsilon(0.0015));
+    // The same stop, then pushed 0.5 m at 0.4 m/s from 1.5 s, stopping again at 2.75 s.
+    auto pushed = [](double t) { return Vec3(t < 1.0 ? 1.0 - t : (t > 1.5 && t < 2.75 ? 0.4 : 0.0), 0, 0); };
+    CHECK(first_standstill(pushed, 0, 4.0) == doctest::Approx(2.751).epsilon(0.0005));
+  }
 }

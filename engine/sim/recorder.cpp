@@ -10,8 +10,12 @@ constexpr double kLockMinSpeed_mps = 1.0;
 // At rest: CG speed below this for kRestHold_s (pitch rebound after a stop must not count as rest).
 constexpr double kRestSpeed_mps = 0.02;
 constexpr double kRestHold_s = 0.3;
-// After a standstill, faster than this is moving off again (rocking back on the tyres after a stop is slower).
+// A slow car's velocity turning round counts as a standstill only below this speed.
 constexpr double kMovingOffSpeed_mps = 0.5;
+// After a standstill, this far from it is moving off again. Rocking on the tyres and springs stays within a few
+// centimetres (a car jostled sideways after a collision swings up to 0.1 m at up to 0.53 m/s, which a speed test
+// took for moving off at some steps and not at others).
+constexpr double kMovingOffDistance_m = 0.25;
 // A rim contact episode counts as new when the wheel's last one ended longer ago than this (one hit that
 // bounces on the rim is one event).
 constexpr double kRimEventGap_s = 0.05;
@@ -147,19 +151,22 @@ void VehicleRecorder::observe(const VehicleSimState& s, double t_before, double 
 }
 
 void VehicleRecorder::observe_rest(const VehicleSimState& s, double t) {
-  const double speed = s.vehicle_out.speed_mps, vx = s.vehicle_out.vx_mps;
-  // A slow car whose motion along its heading turns round has stood still in between, even when no step landed
-  // below kRestSpeed_mps (a braked car's speed falls through it by up to 0.02 m/s a step).
-  const bool turned_round = vx * vx_before_ < 0 && speed < kMovingOffSpeed_mps;
-  vx_before_ = vx;
+  const double speed = s.vehicle_out.speed_mps;
+  const Vec3& velocity = s.vehicle_out.velocity_world;
+  // A slow car whose ground velocity turns round within a step has stood still in between, even when no step landed
+  // below kRestSpeed_mps (a braked car's speed falls through it by up to 0.02 m/s a step). The whole horizontal
+  // velocity, not its part along the heading: a car pushed sideways whose heading turns past its path has not.
+  const bool turned_round = velocity.head<2>().dot(velocity_before_.head<2>()) < 0 && speed < kMovingOffSpeed_mps;
+  velocity_before_ = velocity;
+  const Vec3& pos = s.vehicle_out.position;
   if ((speed < kRestSpeed_mps || turned_round) && first_standstill_ < 0)
-    first_standstill_ = t, standstill_path_ = out_.totals.path_length_m;
+    first_standstill_ = t, standstill_path_ = out_.totals.path_length_m, standstill_pos_ = pos;
   if (speed < kRestSpeed_mps) {
     if (rest_since_ < 0) rest_since_ = t;
   } else {
     rest_since_ = -1;
     // Rocking on the tyres and springs after a standstill is not travel; moving off again is.
-    if (speed > kMovingOffSpeed_mps) first_standstill_ = -1;
+    if (first_standstill_ >= 0 && (pos - standstill_pos_).head<2>().norm() > kMovingOffDistance_m) first_standstill_ = -1;
   }
 }
 

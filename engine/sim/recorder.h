@@ -35,8 +35,10 @@ class VehicleRecorder {
   double yaw_before_ = 0;
   bool locked_seen_ = false, abs_seen_ = false;
   PerWheel<double> rim_last_{-1, -1, -1, -1};
-  double rest_since_ = -1, vx_before_ = 0;
+  double rest_since_ = -1;
+  Vec3 velocity_before_{0, 0, 0};
   double first_standstill_ = -1, standstill_path_ = 0;  // of the motion that may end at rest
+  Vec3 standstill_pos_{0, 0, 0};
 };
 
 }  // namespace crashsim
