@@ -618,3 +618,61 @@ TEST_CASE("Coming to rest: one second after rest the suv's tyres carry under 2 %
           doctest::should_fail()) {
   check_one_second_after_rest("suv");
 }
+
+// A car that spun with its wheels locked and slid sideways to a stop (mid_sedan, 50 km/h, 150 deg/s). After the
+// slide nothing feeds the car energy but what its treads hold: the work of the force along the rising branch of the
+// curves up to where it is the sliding friction (the patch slid at mu_slide), so the mechanical energy (the treads'
+// excluded) may rise by at most the sum of those at the loads of the moment the slide ends. Found in session 13: the lateral deflection was held at the peak friction's (the fore-aft
+// one at the sliding friction's since session 10); the stopped car was pushed back 17 cm, rolled to 6 degrees with
+// 366 J gained, and the split-mu stop without ABS never came to rest.
+TEST_CASE("Sliding sideways to a stop: the treads give back no more than they hold at the sliding friction") {
+  const std::string text = R"({"schema": "crashsim-case/1", "name": "spin to rest",
+    "simulation": {"duration_s": 4, "dt_s": 0.0005, "output_hz": 100, "stop_at_rest": false},
+    "road": {"generator": "straight", "length_m": 80, "width_m": 30, "node_spacing_m": 2, "surface": "dry_asphalt"},
+    "vehicle": {"preset": "mid_sedan"},
+    "initial": {"x_m": 10, "y_m": 0, "heading_deg": 0, "speed_kmh": 50, "yaw_rate_degps": 150},
+    "driver": {"brake": [{"t_s": 0, "pedal_force_N": 0}, {"t_s": 0.1, "pedal_force_N": 800}]},
+    "brakes": {"abs": false, "lines": "lumped"}})";
+  const Model m = load_case_text(text, "spin.json", case_options());
+  const VehicleParams& p = m.vehicles[0].params();
+  const auto sj = read_json(source_path("assets/surfaces.json"))["surfaces"]["dry_asphalt"];
+  SurfaceFriction f;
+  f.mu_long_peak = sj["mu_long_peak"], f.mu_long_slide = sj["mu_long_slide"];
+  f.mu_lat_peak = sj["mu_lat_peak"], f.mu_lat_slide = sj["mu_lat_slide"], f.slip_peak = sj["slip_peak"];
+  const TyreCurves c = tyre_curves(f);
+  const double fz_nominal = p.total_mass_kg() * kGravity / kWheels;
+  // The integral of a curve (per unit load) over normalised slip from 0 to where it reaches mu_slide (midpoints).
+  const auto work_to_hold = [](const FrictionCurve& curve, double mu_slide) {
+    const double end = curve.rising_inverse(mu_slide);
+    double sum = 0;
+    for (int i = 0; i < 1000; ++i) sum += curve.value((i + 0.5) * end / 1000);
+    return sum * end / 1000;
+  };
+  const double w_lat = work_to_hold(c.lat, f.mu_lat_slide);
+  const double e_long = p.relaxation_length_long_m * f.slip_peak * work_to_hold(c.lon, f.mu_long_slide);
+  // What the four treads can hold at the sliding friction, at the wheels' loads (deflection = relaxation length x
+  // physical slip = relaxation length x peak slip x normalised slip).
+  const auto held_energy = [&](const VehicleOutputs& o) {
+    double e = 0;
+    for (const WheelOutputs& w : o.wheels) {
+      const double ca = cornering_stiffness_per_load(p.cornering_stiffness_per_load, p.load_sensitivity, w.fz_N, fz_nominal);
+      e += w.fz_N * (p.relaxation_length_m * lateral_peak_slip(c, ca) * w_lat + e_long);
+    }
+    return e;
+  };
+  State s;
+  Scratch k;
+  init_state(m, s, k);
+  double e0 = -1, e_max = 0, bound = 0, t0 = -1;
+  bool ok = true;
+  while (s.steps < std::lround(m.sim.duration_s / m.sim.dt_s) && ok) {
+    ok = step(m, s, k) == StepStatus::ok;
+    const VehicleOutputs& o = s.vehicles[0].vehicle_out;
+    if (e0 < 0 && s.t_s > 1.0 && o.speed_mps < 0.1) e0 = o.energy_J, t0 = s.t_s, bound = held_energy(o);
+    if (e0 >= 0) e_max = std::max(e_max, o.energy_J);
+  }
+  REQUIRE(ok);
+  REQUIRE(e0 > 0);
+  MESSAGE("slid to a stop at ", t0, " s; energy gained after it ", e_max - e0, " J, the treads hold at most ", bound, " J");
+  CHECK(e_max - e0 < bound);
+}

@@ -101,6 +101,7 @@ TyreCurves tyre_curves(const SurfaceFriction& f) {
   c.inv_mu_long_peak = f.mu_long_peak > 0 ? 1.0 / f.mu_long_peak : 0.0;
   c.inv_mu_lat_peak = f.mu_lat_peak > 0 ? 1.0 / f.mu_lat_peak : 0.0;
   c.lon_rho_slide_hold = c.lon.rising_inverse(f.mu_long_slide);
+  c.lat_rho_slide_hold = c.lat_is_lon ? c.lon_rho_slide_hold : c.lat.rising_inverse(f.mu_lat_slide);
   return c;
 }
 

@@ -27,10 +27,10 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 // clamped end points see the road curve away by about xi'' dt^2 / 2.
 constexpr double kContactTolerance_m = 1e-4;
 constexpr double kMaxSpeed_mps = 500.0 * kKmh;
-// Below this contact speed the tyre's transient deflection is limited towards the deflection that carries the
-// locked-wheel friction: a wheel that slid to a stop keeps only what its sliding patch transmitted, not the
-// sliding slip (which would push the stopped car back by a relaxation length) nor the peak (which would push it
-// back by the deflection at peak friction, 2 cm on dry asphalt).
+// Below this contact speed the tyre's transient deflections are limited towards the deflections that carry the
+// sliding friction: a wheel that slid to a stop keeps only what its sliding patch transmitted, not the sliding
+// slip (which would push the stopped car back by a relaxation length) nor the peak (which would push it back by
+// the deflection at peak friction: 2 cm fore-aft on dry asphalt; sideways, after a spin, 17 cm with a 6 deg roll).
 constexpr double kDeflectionLimitSpeed_mps = 1.5;
 // Progression of the end stops' rate, F = k c (1 + (c/c_p)^2): a microcellular jounce bumper's rate rises about
 // fivefold (secant) over its last 40 mm (docs/vehicle.md); the bottomed tyre's pinched rubber likewise.
@@ -713,9 +713,11 @@ bool clamp_after_step(const Ctx& c, const Eval& ev, VehicleState& s, VehicleScra
     }
     s.in_contact[w] = we.contact_on;
     const double blend = std::min(1.0, we.ref_speed / kDeflectionLimitSpeed_mps);
-    const double hold = we.ground.friction.slip_peak * (*ev.curves)[w].curves.lon_rho_slide_hold;
+    const TyreCurves& curves = (*ev.curves)[w].curves;
+    const double hold = we.ground.friction.slip_peak * curves.lon_rho_slide_hold;
+    const double hold_lat = we.lat_peak * curves.lat_rho_slide_hold;
     const double lim_long = p.relaxation_length_long_m * (hold + (2.0 - hold) * blend);
-    const double lim_lat = p.relaxation_length_m * (we.lat_peak + (1.0 - we.lat_peak) * blend);
+    const double lim_lat = p.relaxation_length_m * (hold_lat + (1.0 - hold_lat) * blend);
     set(qw.defl_long, std::clamp(qw.defl_long, -lim_long, lim_long));
     set(qw.defl_lat, std::clamp(qw.defl_lat, -lim_lat, lim_lat));
     const double cap = std::max(0.0, c.in.brake_torque_capacity_Nm[w]);

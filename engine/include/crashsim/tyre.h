@@ -30,9 +30,9 @@ struct TyreCurves {
   FrictionCurve lon, lat;
   bool lat_is_lon = false;  // same friction both ways: one curve evaluation serves both
   double inv_mu_long_peak = 0, inv_mu_lat_peak = 0;  // 0 where the peak is 0
-  // Normalised fore-aft slip on the rising branch where the force equals the locked-wheel friction: the most
-  // deflection a tyre that slid to a stop keeps (its patch slid at mu_slide).
-  double lon_rho_slide_hold = 1;
+  // Normalised fore-aft and lateral slip on the rising branch where the force equals the sliding friction: the
+  // most deflection a tyre that slid to a stop keeps (its patch slid at mu_slide).
+  double lon_rho_slide_hold = 1, lat_rho_slide_hold = 1;
 };
 TyreCurves tyre_curves(const SurfaceFriction&);
 
