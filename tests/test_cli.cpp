@@ -250,7 +250,7 @@ TEST_CASE("a diverging run stops with exit 3, a diagnostic, and results marked i
   while (std::getline(f, line)) CHECK(line.find("nan") == std::string::npos);
 }
 
-TEST_CASE("check-step: converged exits 0, a step too coarse exits 4; step-check.json holds both runs") {
+TEST_CASE("check-step: converged exits 0, a scattering case exits 4 with a third run; step-check.json holds the runs") {
   // Locked-wheel stop: halving 2 ms changes stop and final position by under 0.1 %.
   const std::string dir = scratch_dir("cli-check-step");
   const std::string locked = source_path("cases/paper/fig09a_dry_all_wheels.json");
@@ -261,10 +261,13 @@ TEST_CASE("check-step: converged exits 0, a step too coarse exits 4; step-check.
   const auto j = read_json(dir + "/ok/step-check.json");
   CHECK(j["tool"]["version"] == CRASHSIM_VERSION);
   CHECK(j["case"]["sha256"] == sha256_hex(read_file_bytes(locked)));
-  CHECK(j["schema"] == "crashsim-step-check/2");
+  CHECK(j["schema"] == "crashsim-step-check/3");
+  CHECK(j["runs"].size() == 2);  // converged: no third run
   CHECK(j["runs"][0]["dt_s"] == 0.002);
   CHECK(j["runs"][1]["dt_s"] == 0.001);
   CHECK(j["converged"] == true);
+  CHECK(j["verdict"] == "converged");
+  CHECK(j["finer_changes"].is_null());
   // The changes are what the two runs say.
   const auto& r0 = j["runs"][0]["vehicles"][0];
   const auto& r1 = j["runs"][1]["vehicles"][0];
@@ -277,19 +280,27 @@ TEST_CASE("check-step: converged exits 0, a step too coarse exits 4; step-check.
   CHECK(ch["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s0 - s1) / s1));
   CHECK(ch["stop_distance_pct"].get<double>() < 0.5);
   CHECK(ch["converged"] == true);
-  // The two-speed junction collision at its 2 ms: after the impact the cars stay pressed together for seconds, and
-  // the impulse model's pressing exchanges at the step ends let the overlap creep by about a dt^2 / 2 a step, a
-  // first-order error (the compact's stop moves by 1.2 %; docs/collision.md). (Until session 12 the split-mu stop at
-  // 2 ms served here; it converges once the hydraulics follow the pedal's ramp within the step.)
+  // The two-speed junction collision at its 2 ms: its ABS stops after the impact scatter with the step (the
+  // compact's stop 1.2 % at dt / 2, 1.0 % more at dt / 4; docs/collision.md, known limits).
   auto c = read_json(source_path("cases/reconstruction/junction_two_speeds.json"));
   c["simulation"]["output_hz"] = 100;
   write_text(dir + "/coarse.json", c.dump(2));
-  const auto coarse = run_crashsim("check-step " + dir + "/coarse.json");
+  const auto coarse = run_crashsim("check-step " + dir + "/coarse.json -o " + dir + "/coarse");
   CAPTURE(coarse.out);
   CHECK(coarse.exit_code == 4);
-  CHECK(coarse.out.find("NOT converged at dt_s = 0.002 s") != std::string::npos);
-  CHECK(coarse.out.find("try dt_s = 0.001 s") != std::string::npos);
-  CHECK(!fs::exists(dir + "/coarse/step-check.json"));  // no -o, no file
+  CHECK(coarse.out.find("NOT converged at dt_s = 0.002 s, and it scatters") != std::string::npos);
+  CHECK(coarse.out.find("judge its spread with crashsim uncertainty") != std::string::npos);
+  CHECK(coarse.out.find("dt / 4") != std::string::npos);
+  const auto sc = read_json(dir + "/coarse/step-check.json");
+  CHECK(sc["verdict"] == "scatters");
+  CHECK(sc["converged"] == false);
+  REQUIRE(sc["runs"].size() == 3);
+  CHECK(sc["runs"][2]["dt_s"] == 0.0005);
+  REQUIRE(sc["finer_changes"].size() == 2);
+  // The finer changes are dt / 2 against dt / 4.
+  const auto &f1 = sc["runs"][1]["vehicles"][1], &f2 = sc["runs"][2]["vehicles"][1];
+  const double s12 = f1["stop_distance_m"].get<double>(), s22 = f2["stop_distance_m"].get<double>();
+  CHECK(sc["finer_changes"][1]["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s12 - s22) / s22));
   CHECK(run_crashsim("check-step").exit_code == 2);
 }
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "alloc_counter.h"
+#include "crashsim/case.h"
 #include "crashsim/parallel.h"
 #include "crashsim/sim.h"
 #include "presets.h"
@@ -227,4 +228,26 @@ TEST_CASE("the first standstill: the ground velocity turning round, not the head
     auto pushed = [](double t) { return Vec3(t < 1.0 ? 1.0 - t : (t > 1.5 && t < 2.75 ? 0.4 : 0.0), 0, 0); };
     CHECK(first_standstill(pushed, 0, 4.0) == doctest::Approx(2.751).epsilon(0.0005));
   }
+}
+
+// The verdict's third run (dt / 4): the paper's 40 km/h bump at a 4 ms step moves its final position by 0.42 % when
+// halved and by 0.012 % when halved again, a discretisation error; at a 0.1 % tolerance it is converged at the
+// half step, at 0.01 % converging (the second change under 0.6 of the first).
+TEST_CASE("check-step's verdict: a discretisation error shrinks with the step, the third run says how") {
+  auto j = test::read_json(test::source_path("cases/paper/fig10_11_bump_40kmh.json"));
+  j["simulation"]["dt_s"] = 0.004;
+  j["simulation"]["output_hz"] = 100;
+  const Model m = load_case_text(j.dump(), "bump.json", test::case_options());
+  const StepCheck loose = check_step(m, 0.001);
+  CHECK_FALSE(loose.converged);
+  REQUIRE(loose.finest);
+  CHECK(loose.finest->dt_s == 0.001);
+  CHECK(loose.vehicles[0].position_change > 0.003);
+  CHECK(loose.finer_vehicles[0].position_change < 0.001);
+  CHECK(loose.verdict == StepVerdict::converged_at_half_step);
+  const StepCheck tight = check_step(m, 0.0001);
+  CHECK(tight.verdict == StepVerdict::converging);
+  CHECK(tight.finer_vehicles[0].position_change < 0.6 * tight.vehicles[0].position_change);
+  CHECK(check_step(m, 0.01).verdict == StepVerdict::converged);
+  CHECK_FALSE(check_step(m, 0.01).finest);
 }

@@ -231,27 +231,65 @@ int cmd_check_step(const std::vector<std::string>& args) {
   };
   const double deg = kDegPerRad;
   std::printf("crashsim: %s: step check\n", model.name.c_str());
-  std::printf("  %-16s %22s %22s %12s\n", "", "dt", "dt / 2", "change");
-  std::printf("  %-16s %20.6f s %20.6f s\n", "step", c.coarse.dt_s, c.fine.dt_s);
-  std::printf("  %-16s %22s %22s\n", "end", to_string(c.coarse.end), to_string(c.fine.end));
+  // Columns: each run, and after each run but the first its change against the one before.
+  std::vector<const StepRun*> runs{&c.coarse, &c.fine};
+  if (c.finest) runs.push_back(&*c.finest);
+  const std::vector<StepChange>* changes[] = {&c.vehicles, &c.finer_vehicles};
+  const char* heads[] = {"dt", "dt / 2", "dt / 4"};
+  std::printf("  %-16s", "");
+  for (size_t r = 0; r < runs.size(); ++r) std::printf(r ? " %22s %10s" : " %22s", heads[r], "change");
+  std::printf("\n  %-16s", "step");
+  for (size_t r = 0; r < runs.size(); ++r) std::printf(r ? " %20.6f s %10s" : " %20.6f s", runs[r]->dt_s, "");
+  std::printf("\n  %-16s", "end");
+  for (size_t r = 0; r < runs.size(); ++r) std::printf(r ? " %22s %10s" : " %22s", to_string(runs[r]->end), "");
+  std::printf("\n");
   for (size_t k = 0; k < c.vehicles.size(); ++k) {
-    const StepVehicle &a = c.coarse.vehicles[k], &b = c.fine.vehicles[k];
     const StepChange& d = c.vehicles[k];
     if (c.vehicles.size() > 1) std::printf("  vehicle %s%s\n", model.vehicles[k].name.c_str(), d.converged ? "" : ": NOT converged");
-    std::printf("  %-16s %22s %22s", "stop distance", stop(a).c_str(), stop(b).c_str());
-    if (d.stop_change) std::printf(" %10.3f %%", 100 * *d.stop_change);
-    std::printf("\n  %-16s %9.3f, %8.3f m %9.3f, %8.3f m %10.3f %% of the %.1f m path\n", "final position",
-                a.final_x_m, a.final_y_m, b.final_x_m, b.final_y_m, 100 * d.position_change, b.path_m);
-    std::printf("  %-16s %18.2f deg %18.2f deg %8.2f deg\n", "final heading", a.final_heading_rad * deg,
-                b.final_heading_rad * deg, d.heading_change_rad * deg);
+    std::printf("  %-16s", "stop distance");
+    for (size_t r = 0; r < runs.size(); ++r) {
+      std::printf(" %22s", stop(runs[r]->vehicles[k]).c_str());
+      const std::optional<double> ch = r ? (*changes[r - 1])[k].stop_change : std::nullopt;
+      if (ch) std::printf(" %8.3f %%", 100 * *ch);
+      else if (r) std::printf(" %10s", "");
+    }
+    std::printf("\n  %-16s", "final position");
+    for (size_t r = 0; r < runs.size(); ++r) {
+      std::printf(" %9.3f, %8.3f m", runs[r]->vehicles[k].final_x_m, runs[r]->vehicles[k].final_y_m);
+      if (r) std::printf(" %8.3f %%", 100 * (*changes[r - 1])[k].position_change);
+    }
+    std::printf("  of the %.1f m path\n  %-16s", runs.back()->vehicles[k].path_m, "final heading");
+    for (size_t r = 0; r < runs.size(); ++r) {
+      std::printf(" %18.2f deg", runs[r]->vehicles[k].final_heading_rad * deg);
+      if (r) std::printf(" %6.2f deg", (*changes[r - 1])[k].heading_change_rad * deg);
+    }
+    std::printf("\n");
   }
-  if (c.converged)
-    std::printf("  converged at dt_s = %g s: halving it changes every vehicle's stopping distance and final position "
-                "by less than %.1f %%\n", c.coarse.dt_s, 100 * c.tolerance);
-  else
-    std::printf("  NOT converged at dt_s = %g s: halving it changes how the run ends, or a vehicle's stopping "
-                "distance or final position by %.1f %% or more; try dt_s = %g s\n",
-                c.coarse.dt_s, 100 * c.tolerance, c.fine.dt_s);
+  const double pct = 100 * c.tolerance;
+  const double dt = c.coarse.dt_s;
+  switch (c.verdict) {
+    case StepVerdict::converged:
+      std::printf("  converged at dt_s = %g s: halving it changes every vehicle's stopping distance and final position "
+                  "by less than %.1f %%\n", dt, pct);
+      break;
+    case StepVerdict::converged_at_half_step:
+      std::printf("  NOT converged at dt_s = %g s, converged at %g s: halving that changes every vehicle's stopping "
+                  "distance and final position by less than %.1f %%; use dt_s = %g s\n", dt, 0.5 * dt, pct, 0.5 * dt);
+      break;
+    case StepVerdict::converging:
+      std::printf("  NOT converged at dt_s = %g s: halving it changes a vehicle's stopping distance or final position "
+                  "by %.1f %% or more, halving it again by about half as much (a discretisation error); try dt_s = "
+                  "%g s\n", dt, pct, 0.25 * dt);
+      break;
+    case StepVerdict::scatters:
+      std::printf("  NOT converged at dt_s = %g s, and it scatters: halving the step twice changes a vehicle's stopping "
+                  "distance or final position by %.1f %% or more and not less the second time, as any small "
+                  "difference would (threshold decisions such as the ABS's, contacts); a finer step will not settle "
+                  "it: judge its spread with crashsim uncertainty\n", dt, pct);
+      break;
+    default:
+      std::printf("  NOT converged at dt_s = %g s: a run at a finer step diverged\n", dt);
+  }
   return c.converged ? kExitOk : kExitNotConverged;
 }
 

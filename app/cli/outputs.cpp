@@ -166,10 +166,12 @@ std::string reconstruction_json(const Model& m, const StudySpec& spec, const Rec
 
 std::string step_check_json(const Model& m, const StepCheck& c) {
   Json j;
-  provenance(j, "crashsim-step-check/2", m);
+  provenance(j, "crashsim-step-check/3", m);
   j["tolerance_pct"] = 100 * c.tolerance;
   Json runs = Json::array();
-  for (const StepRun* r : {&c.coarse, &c.fine}) {
+  std::vector<const StepRun*> ran{&c.coarse, &c.fine};
+  if (c.finest) ran.push_back(&*c.finest);
+  for (const StepRun* r : ran) {
     Json vehicles = Json::array();
     for (size_t k = 0; k < r->vehicles.size(); ++k) {
       const StepVehicle& v = r->vehicles[k];
@@ -181,15 +183,20 @@ std::string step_check_json(const Model& m, const StepCheck& c) {
     runs.push_back({{"dt_s", r->dt_s}, {"end_reason", to_string(r->end)}, {"t_end_s", r->t_end_s}, {"vehicles", vehicles}});
   }
   j["runs"] = runs;
-  Json changes = Json::array();
-  for (size_t k = 0; k < c.vehicles.size(); ++k)
-    changes.push_back({{"name", m.vehicles[k].name},
-                       {"final_position_pct_of_path", 100 * c.vehicles[k].position_change},
-                       {"stop_distance_pct", optional_json(c.vehicles[k].stop_change, 100.0)},
-                       {"heading_deg", c.vehicles[k].heading_change_rad * kDegPerRad},
-                       {"converged", c.vehicles[k].converged}});
-  j["changes"] = changes;
+  const auto changes_json = [&m](const std::vector<StepChange>& changes) {
+    Json out = Json::array();
+    for (size_t k = 0; k < changes.size(); ++k)
+      out.push_back({{"name", m.vehicles[k].name},
+                     {"final_position_pct_of_path", 100 * changes[k].position_change},
+                     {"stop_distance_pct", optional_json(changes[k].stop_change, 100.0)},
+                     {"heading_deg", changes[k].heading_change_rad * kDegPerRad},
+                     {"converged", changes[k].converged}});
+    return out;
+  };
+  j["changes"] = changes_json(c.vehicles);
+  j["finer_changes"] = c.finest ? changes_json(c.finer_vehicles) : Json(nullptr);
   j["converged"] = c.converged;
+  j["verdict"] = to_string(c.verdict);
   return j.dump(2) + "\n";
 }
 

@@ -250,17 +250,60 @@ StepChange step_change(const StepVehicle& coarse, const StepVehicle& fine, doubl
                 (!both || *c.stop_change < tolerance);
   return c;
 }
+
+// Both runs end alike and every vehicle converged; `changes` is filled vehicle by vehicle.
+bool compare_runs(const StepRun& coarse, const StepRun& fine, double tolerance, std::vector<StepChange>& changes) {
+  bool converged = coarse.end == fine.end && fine.end != EndReason::diverged;
+  for (size_t k = 0; k < fine.vehicles.size() && k < coarse.vehicles.size(); ++k) {
+    changes.push_back(step_change(coarse.vehicles[k], fine.vehicles[k], tolerance));
+    converged = converged && changes.back().converged;
+  }
+  return converged;
+}
+
+double largest_change(const StepChange& c) { return std::max(c.position_change, c.stop_change.value_or(0.0)); }
+
+// A first-order error halves with the step; allow some slack for the ABS's phase.
+constexpr double kConvergingRatio = 0.6;
+
+// Every vehicle's change from dt / 2 to dt / 4 below tolerance or at most kConvergingRatio of its change from dt
+// to dt / 2, and all three runs end alike.
+bool shrinking(const StepCheck& c) {
+  bool shrinks = c.coarse.end == c.fine.end && c.fine.end == c.finest->end;
+  for (size_t k = 0; k < c.finer_vehicles.size() && k < c.vehicles.size(); ++k)
+    shrinks = shrinks && (c.finer_vehicles[k].converged ||
+                          largest_change(c.finer_vehicles[k]) <= kConvergingRatio * largest_change(c.vehicles[k]));
+  return shrinks;
+}
 }  // namespace
+
+const char* to_string(StepVerdict v) {
+  switch (v) {
+    case StepVerdict::converged: return "converged";
+    case StepVerdict::converged_at_half_step: return "converged_at_half_step";
+    case StepVerdict::converging: return "converging";
+    case StepVerdict::scatters: return "scatters";
+    default: return "diverged";
+  }
+}
 
 StepCheck check_step(const Model& m, double tolerance) {
   StepCheck c;
   c.tolerance = tolerance;
   c.coarse = step_run(m, m.sim.dt_s);
   c.fine = step_run(m, 0.5 * m.sim.dt_s);
-  c.converged = c.coarse.end == c.fine.end && c.fine.end != EndReason::diverged;
-  for (size_t k = 0; k < c.fine.vehicles.size() && k < c.coarse.vehicles.size(); ++k) {
-    c.vehicles.push_back(step_change(c.coarse.vehicles[k], c.fine.vehicles[k], tolerance));
-    c.converged = c.converged && c.vehicles.back().converged;
+  c.converged = compare_runs(c.coarse, c.fine, tolerance, c.vehicles);
+  if (c.converged || c.fine.end == EndReason::diverged) {
+    c.verdict = c.converged ? StepVerdict::converged : StepVerdict::diverged;
+    return c;
+  }
+  c.finest = step_run(m, 0.25 * m.sim.dt_s);
+  if (c.finest->end == EndReason::diverged) {
+    c.verdict = StepVerdict::diverged;
+  } else if (compare_runs(c.fine, *c.finest, tolerance, c.finer_vehicles)) {
+    c.verdict = StepVerdict::converged_at_half_step;
+  } else {
+    c.verdict = shrinking(c) ? StepVerdict::converging : StepVerdict::scatters;
   }
   return c;
 }

@@ -75,12 +75,21 @@ struct StepChange {  // one vehicle's, coarse against fine
   double heading_change_rad = 0;      // wrapped to [-pi, pi]
   bool converged = false;
 };
+// When dt is not converged, a third run at dt / 4 tells a discretisation error (the changes shrink as the step
+// does, as first order at least: converged at dt / 2, or converging) from an outcome that scatters with any small
+// difference (threshold decisions such as the ABS's, contacts), which no step settles; `diverged`: a finer run
+// diverged.
+enum class StepVerdict { converged, converged_at_half_step, converging, scatters, diverged };
 struct StepCheck {
   StepRun coarse, fine;
   double tolerance = 0.005;
   std::vector<StepChange> vehicles;  // in the case's order
   bool converged = false;            // both runs end alike and every vehicle converged
+  std::optional<StepRun> finest;     // dt / 4, when not converged (and dt / 2 did not diverge)
+  std::vector<StepChange> finer_vehicles;  // dt / 2 against dt / 4
+  StepVerdict verdict = StepVerdict::converged;
 };
+const char* to_string(StepVerdict v);
 StepCheck check_step(const Model& m, double tolerance = 0.005);
 
 }  // namespace crashsim
