@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <string>
+#include <vector>
 
 #include "alloc_counter.h"
 #include "presets.h"
@@ -19,29 +20,41 @@ using namespace crashsim;
 namespace {
 
 // 150 m x 12 m of dry asphalt, ISO 8608 class B roughness, 2.5 % crossfall, 1 % grade: every contact query
-// goes through the mesh's cell index and interpolates a sloped, uneven surface.
-const RoadMesh& bench_road() {
-  static const RoadMesh road = [] {
+// goes through the mesh's cell index and interpolates a sloped, uneven surface. `flat`: level and smooth (the
+// peer's ground, docs/performance.md).
+const RoadMesh& bench_road(bool flat = false) {
+  static const auto build = [](bool level) {
     RoadSpec spec;
     spec.sections = {RoadSection{RoadSection::Kind::straight, 150, 0, true, std::nullopt}};
-    spec.width_m = 12, spec.crossfall_pct = 2.5, spec.grade_pct = 1;
-    spec.roughness = Roughness{'B', 7};
+    spec.width_m = 12;
+    if (!level) spec.crossfall_pct = 2.5, spec.grade_pct = 1, spec.roughness = Roughness{'B', 7};
     return build_road(spec, SurfaceTable{{"dry_asphalt", {}}});
-  }();
-  return road;
+  };
+  static const RoadMesh rough = build(false), level = build(true);
+  return flat ? level : rough;
 }
 
-// 60 km/h, a lane-change steer, then hard braking to a stop. Returns false if the run failed.
+// How the manoeuvre is run: the road, and when in each step the (continuous) inputs are sampled. A step holds
+// its inputs; their value at the step's start lags the input by dt / 2 (first order: 15 mm of stop at 2 ms from
+// the brake ramp alone), their value at mid-step is the second-order hold.
+struct Setup {
+  bool flat = false, mid_step_inputs = true;
+};
+
+// 60 km/h, a lane-change steer, then hard braking to a stop. Returns false if the run failed. Positions are
+// taken at the step ends nearest 2.5 s (the end of the steer) and 8 s; `path`, if given, gets every step end's.
 struct Run {
   bool ok = true;
   long steps = 0, allocations = 0;
   double wall_s = 0, cpu_s = 0, stop_x = 0, stop_y = 0, x_2p5 = 0, y_2p5 = 0;
+  long steps_2p5 = 0;
   char why[200] = "";
 };
 
-Run manoeuvre(const VehicleParams& p, double dt, double seconds) {
+Run manoeuvre(const VehicleParams& p, double dt, double seconds, Setup setup = {},
+              std::vector<std::array<double, 2>>* path = nullptr) {
   VehicleEnv env;
-  env.terrain = &bench_road();
+  env.terrain = &bench_road(setup.flat);
   const VehicleModel m = compile_vehicle(p);
   VehicleState s;
   VehicleScratch scratch;
@@ -49,21 +62,24 @@ Run manoeuvre(const VehicleParams& p, double dt, double seconds) {
   VehicleInputs in;
   VehicleOutputs out;
   Run r;
+  r.steps_2p5 = std::lround(2.5 / dt);
   const long n = std::lround(seconds / dt);
+  const double sample = setup.mid_step_inputs ? 0.5 * dt : 0.0;
   const long a0 = test::allocations();
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   for (long i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i) * dt;
-    in.steering_wheel_rad = (t > 0.5 && t < 2.5) ? 0.6 * std::sin(kPi * (t - 0.5)) : 0.0;
-    in.brake_torque_capacity_Nm.fill(t > 2.5 ? std::min(2500.0, 5000.0 * (t - 2.5)) : 0.0);
+    const double t = static_cast<double>(i) * dt, ti = t + sample;
+    in.steering_wheel_rad = (ti > 0.5 && ti < 2.5) ? 0.6 * std::sin(kPi * (ti - 0.5)) : 0.0;
+    in.brake_torque_capacity_Nm.fill(ti > 2.5 ? std::min(2500.0, 5000.0 * (ti - 2.5)) : 0.0);
     if (vehicle_step(m, env, in, dt, t, s, scratch, out) != StepStatus::ok) {
       r.ok = false;
       std::snprintf(r.why, sizeof r.why, "%s", out.diagnostic.data());
       break;
     }
     ++r.steps;
-    if (r.steps == std::lround(2.5 / dt)) r.x_2p5 = out.position.x(), r.y_2p5 = out.position.y();
+    if (path) path->push_back({out.position.x(), out.position.y()});
+    if (r.steps == r.steps_2p5) r.x_2p5 = out.position.x(), r.y_2p5 = out.position.y();
   }
   r.cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -75,22 +91,34 @@ Run manoeuvre(const VehicleParams& p, double dt, double seconds) {
 
 }  // namespace
 
-// The peer comparison (docs/performance.md): speed at the working steps and the position error against a
-// dt-converged run, at the end of the steer (2.5 s) and after the stop (8 s).
+// The peer comparison (docs/performance.md): speed at the working steps (rough road, inputs at mid-step) and the
+// position error against a dt-converged run at the same instants, at the end of the steer (the step end nearest
+// 2.5 s) and after the stop (nearest 8 s): on the rough road with inputs at mid-step and at the step's start, and
+// on the flat road (the peer's) with inputs at mid-step.
 int compare(const char* name) {
   const VehicleParams p = test::vehicle_preset(name);
-  const Run ref = manoeuvre(p, 6.25e-5, 8.0);
-  for (double h : {1e-2, 8e-3, 5e-3, 2e-3, 1e-3}) {
+  constexpr double kRef = 6.25e-5;
+  const Setup setups[3] = {{false, true}, {false, false}, {true, true}};
+  std::vector<std::array<double, 2>> ref[3];
+  for (int k = 0; k < 3; ++k) manoeuvre(p, kRef, 8.1, setups[k], &ref[k]);
+  std::printf("%s: x real time (CPU, best of 15, rough road); position error vs dt 0.0625 ms at ~2.5 s / ~8 s:\n"
+              "  rough road, inputs at mid-step | at step start | flat road, mid-step\n", name);
+  for (double h : {1.2e-2, 1e-2, 8e-3, 5e-3, 2e-3, 1e-3}) {
     Run best = manoeuvre(p, h, 8.0);
     for (int i = 0; i < 14; ++i) {
       const Run r = manoeuvre(p, h, 8.0);
       if (r.cpu_s < best.cpu_s) best = r;
     }
-    std::printf("%s dt %.4f s: %6.0f x real time (CPU, best of 15); error vs dt 0.0625 ms: %.4f m at 2.5 s, %.4f m at 8 s %s\n",
-                name, h, 8.0 / best.cpu_s, std::hypot(best.x_2p5 - ref.x_2p5, best.y_2p5 - ref.y_2p5),
-                std::hypot(best.stop_x - ref.stop_x, best.stop_y - ref.stop_y), best.ok ? "" : best.why);
+    std::printf("dt %.4f s: %6.0f x %s", h, 8.0 / best.cpu_s, best.ok ? "" : best.why);
+    for (int k = 0; k < 3; ++k) {
+      const Run r = manoeuvre(p, h, 8.0, setups[k]);
+      const auto& a = ref[k][std::lround(r.steps_2p5 * h / kRef) - 1];
+      const auto& b = ref[k][std::lround(r.steps * h / kRef) - 1];
+      std::printf(" | %.4f m / %.4f m%s", std::hypot(r.x_2p5 - a[0], r.y_2p5 - a[1]),
+                  std::hypot(r.stop_x - b[0], r.stop_y - b[1]), r.ok ? "" : " FAILED");
+    }
+    std::printf("\n");
   }
-  std::printf("reference: x %.4f y %.4f m at 2.5 s; x %.4f y %.4f m at 8 s\n", ref.x_2p5, ref.y_2p5, ref.stop_x, ref.stop_y);
   return 0;
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/Eigenvalues>
+
 #include "case/reader.h"
 #include "crashsim/vehicle.h"
 #include "crashsim/tyre.h"
@@ -569,11 +571,18 @@ TEST_CASE("bump: nodes ride the footprint mean of the road, wheels hop at speed 
 
 TEST_CASE("first same as last: reusing the end-of-step derivative changes no bit of the run") {
   // Over the bump (a wheel leaves the road and lands), with a steering hold and brakes ramping to lock:
-  // the same run with the reuse disabled before every step must give the same state at every step.
+  // the same run with the reuse disabled before every step must give the same state at every step. At 10 ms on
+  // flat ground the wheel modes are integrated exactly until the brakes take the wheels (WheelModeStep).
   BumpRoad bump;
-  Sim a(bump, VehicleStart{0, 0, 0, 50 / 3.6, 0}), b(bump, VehicleStart{0, 0, 0, 50 / 3.6, 0});
+  Plane flat;
+  const Terrain* road = &bump;
+  double dt = 5e-4;
+  SUBCASE("0.5 ms over the bump") {}
+  SUBCASE("10 ms on flat ground") { road = &flat, dt = 1e-2; }
+  Sim a(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0}), b(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0});
+  a.dt = b.dt = dt;
   long reused = 0, steps = 0, differing = 0;
-  for (int i = 0; i < 8000; ++i) {
+  for (long i = 0; i < std::lround(4.0 / dt); ++i) {
     const double t = i * a.dt;
     for (Sim* sim : {&a, &b}) {
       sim->in.steering_wheel_rad = t < 0.5 ? 0.0 : (t < 1.0 ? 0.2 : 0.1);
@@ -594,9 +603,16 @@ TEST_CASE("first same as last: reusing the end-of-step derivative changes no bit
 
 TEST_CASE("a copy of VehicleState is a checkpoint: resumed with a fresh scratch, the run changes no bit") {
   // Over the bump with steering and brakes (the caches all in use): run on, and resume a copy taken at 1 s in a
-  // second vehicle whose caches start empty.
+  // second vehicle whose caches start empty. At 10 ms on flat ground the wheel modes' integrating step is in use
+  // (its linearisation comes from the first-stage cache).
   BumpRoad bump;
-  Sim a(bump, VehicleStart{0, 0, 0, 50 / 3.6, 0}), b(bump, VehicleStart{0, 0, 0, 50 / 3.6, 0});
+  Plane flat;
+  const Terrain* road = &bump;
+  double dt = 5e-4;
+  SUBCASE("0.5 ms over the bump") {}
+  SUBCASE("10 ms on flat ground") { road = &flat, dt = 1e-2; }
+  Sim a(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0}), b(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0});
+  a.dt = b.dt = dt;
   const auto inputs = [](Sim& sim) {
     const double t = sim.t_s();
     sim.in.steering_wheel_rad = t < 0.5 ? 0.0 : (t < 1.0 ? 0.2 : 0.1);
@@ -610,7 +626,7 @@ TEST_CASE("a copy of VehicleState is a checkpoint: resumed with a fresh scratch,
   b.s = a.s;
   b.steps = a.steps;
   long differing = 0;
-  for (int i = 0; i < 6000; ++i) {
+  for (long i = 0; i < std::lround(3.0 / dt); ++i) {
     inputs(a);
     inputs(b);
     REQUIRE(a.step() == StepStatus::ok);
@@ -684,4 +700,91 @@ TEST_CASE("sin_cos agrees with the C library to 1 ulp, near multiples of pi/2 to
   CHECK(sin_cos(0.0).s == 0.0);
   CHECK(sin_cos(0.0).c == 1.0);
   CHECK(std::isnan(sin_cos(NAN).s));
+}
+
+TEST_CASE("tyre: the fore-aft force's local rates are its derivatives (tyre_long_rates against differences)") {
+  // Below the peak, with and without a slip angle, at zero deflection rate (steady rolling, where the wheel mode is
+  // linearised): d f_x / d slip_long and d f_x / d defl_rate_long of tyre_coefficients by central differences (not
+  // at zero slip: there the carcass damper's share switches, see docs/vehicle.md "Numerics"); zero at the peak and
+  // below the low-speed fade's 0.5 m/s.
+  const TyreCurves curves = tyre_curves(dry());
+  const double lat_peak = lateral_peak_slip(curves, 14.0);
+  for (double slip : {0.02, -0.05, 0.1})
+    for (double tan_alpha : {0.0, 0.03}) {
+      TyreSlip s;
+      s.slip_long = slip, s.tan_slip_angle = tan_alpha, s.ref_speed = 15, s.carcass_damping = 0.05;
+      const auto fx = [&](double dl, double dr) {
+        TyreSlip t = s;
+        t.slip_long += dl, t.defl_rate_long += dr;
+        return tyre_coefficients(curves, t, lat_peak, 0.08, 0.35, kGravity).fx;
+      };
+      const double h = 1e-6;
+      const TyreLongRates r = tyre_long_rates(curves, s, lat_peak);
+      CAPTURE(slip);
+      CAPTURE(tan_alpha);
+      CHECK(r.per_slip == doctest::Approx((fx(h, 0) - fx(-h, 0)) / (2 * h)).epsilon(1e-6));
+      CHECK(r.per_defl_rate == doctest::Approx((fx(0, h) - fx(0, -h)) / (2 * h)).epsilon(1e-6));
+    }
+  TyreSlip peak;
+  peak.slip_long = dry().slip_peak, peak.ref_speed = 15;
+  CHECK(tyre_long_rates(curves, peak, lat_peak).per_slip == 0);
+  TyreSlip slow;
+  slow.ref_speed = 0.4;
+  CHECK(tyre_long_rates(curves, slow, lat_peak).per_slip == 0);
+}
+
+TEST_CASE("wheel/tread mode at a 10 ms step: a kicked wheel's spin follows the isolated mode's analytic solution") {
+  // Free rolling at 60 km/h on flat dry ground, drag and rolling resistance off. The front-left wheel's spin is
+  // kicked by 1 rad/s; the difference from the same run without the kick is that wheel's mode:
+  // u' = (-R dOmega - V u / sigma) / D, I dOmega' = R N (C_k u / sigma + c u'), D = 1 + c V / C_k (docs/vehicle.md
+  // "Transient slip", "Carcass damping"), here about -155 +- 305i 1/s, |lambda| dt 3.4: RK4 would amplify it
+  // 1.6-fold per step. Left out of the analytic mode: the body's share of the tyre force (its mass 100 times the
+  // wheel's I / R^2: the kick ends as a 1.2 % offset shared with the car) and the carcass damper's switch at zero
+  // slip (its share never reverses the force, engine/tyre): the dt-converged run (0.25 ms) is 2.5 % of the kick off
+  // the analytic one at 10 ms. Measured: 2.1 % against the analytic mode, 2.7 % against the 0.25 ms run.
+  VehicleParams p;
+  p.drag_area_m2 = 0, p.rolling_resistance = 0;
+  Plane flat;
+  const VehicleStart start{0, 0, 0, 60 / 3.6, 0};
+  Sim a(flat, start, p), b(flat, start, p), fine(flat, start, p);
+  a.dt = b.dt = 1e-2;
+  fine.dt = 2.5e-4;
+  a.run(0.2), b.run(0.2), fine.run(0.2);
+  const double N = a.out.wheels[0].fz_N, V = a.out.speed_mps, R = p.wheel_radius_m, I = p.wheel_spin_inertia_kgm2;
+  const double sigma = p.relaxation_length_long_m;
+  const TyreCurves curves = tyre_curves(dry());
+  const double Ck = curves.lon.initial_slope() / dry().slip_peak;
+  const double c = carcass_damping_per_load(curves, sigma, I / (R * R * p.total_mass_kg() * kGravity / 4));
+  const double D = 1 + c * V / Ck;
+  Eigen::Matrix2d A;  // rows: dOmega, u
+  A(1, 0) = -R / D, A(1, 1) = -V / (sigma * D);
+  A(0, 0) = R * N * c * A(1, 0) / I, A(0, 1) = R * N * (Ck / sigma + c * A(1, 1)) / I;
+  const Eigen::EigenSolver<Eigen::Matrix2d> modes(A);
+  MESSAGE("mode " << modes.eigenvalues()(0) << " 1/s");
+  const auto analytic = [&](double t) {  // dOmega(t) from (1, 0)
+    const Eigen::Matrix2cd V_ = modes.eigenvectors(), E = (modes.eigenvalues() * t).array().exp().matrix().asDiagonal();
+    return (V_ * E * V_.inverse() * Eigen::Vector2cd(1, 0))(0).real();
+  };
+  const double kick = 1.0;
+  state_view(a.s.x).wheel[0].spin += kick;
+  a.scratch.first_stage.valid = false;
+  Sim fine_kicked(flat, start, p);
+  fine_kicked.dt = fine.dt;
+  fine_kicked.run(0.2);
+  state_view(fine_kicked.s.x).wheel[0].spin += kick;
+  fine_kicked.scratch.first_stage.valid = false;
+  double worst = 0, worst_fine = 0;
+  for (int i = 1; i <= 10; ++i) {
+    REQUIRE(a.step() == StepStatus::ok);
+    REQUIRE(b.step() == StepStatus::ok);
+    fine.run(1e-2), fine_kicked.run(1e-2);
+    const double got = (a.s.x[vs::kSpinRate] - b.s.x[vs::kSpinRate]) / kick;
+    const double ref = (fine_kicked.s.x[vs::kSpinRate] - fine.s.x[vs::kSpinRate]) / kick;
+    worst = std::max(worst, std::abs(got - analytic(i * 1e-2)));
+    worst_fine = std::max(worst_fine, std::abs(got - ref));
+  }
+  MESSAGE("10 ms step against the analytic mode: " << worst << ", against 0.25 ms steps: " << worst_fine
+                                                   << " (per unit kick)");
+  CHECK(worst < 0.03);
+  CHECK(worst_fine < 0.03);
 }

@@ -56,6 +56,12 @@ double FrictionCurve::value(double rho) const {
   return scale * (1.0 - std::exp(-a * rho) - a * e_a * rho);
 }
 
+double FrictionCurve::slope(double rho) const {
+  rho = std::abs(rho);
+  if (rho >= 1.0) return 0.0;  // past the peak the curve falls, then is flat
+  return scale * a * (std::exp(-a * rho) - e_a);
+}
+
 double FrictionCurve::rising_inverse(double mu) const {
   double lo = 0, hi = 1;  // value() rises monotonically on [0, 1]
   for (int i = 0; i < 60; ++i) {
@@ -185,6 +191,24 @@ TyreCoeffs tyre_coefficients(const TyreCurves& curves, const TyreSlip& s, double
     c.fy *= k;
   }
   return c;
+}
+
+TyreLongRates tyre_long_rates(const TyreCurves& curves, const TyreSlip& s, double lat_peak) {
+  TyreLongRates r;
+  const double rho_slide = curves.lon.rho_slide, slope0 = curves.lon.initial_slope();
+  const double rx = s.slip_long * rho_slide, ry = s.tan_slip_angle / lat_peak;
+  const double rho2 = rx * rx + ry * ry;
+  if (rho2 >= 1.0 || s.ref_speed < kLowSpeed_mps || !(slope0 > 0) || curves.friction.mu_long_peak <= 0) return r;
+  // f_x = -mu(rho) rx / rho below the peak: d f_x / d rx = -(mu' (rx/rho)^2 + mu / rho (ry/rho)^2).
+  double d_rx = slope0;
+  if (rho2 > 1e-24) {
+    const double rho = std::sqrt(rho2), cx = rx * rx / rho2;
+    d_rx = curves.lon.slope(rho) * cx + curves.lon.value(rho) / rho * (1.0 - cx);
+  }
+  r.per_slip = -d_rx * rho_slide;
+  // The damper's share goes through the rising branch at the fore-aft slip: c u' mu'(rx) / mu'(0).
+  r.per_defl_rate = -s.carcass_damping * curves.lon.slope(rx) / slope0;
+  return r;
 }
 
 }  // namespace crashsim

@@ -7,6 +7,7 @@
 // load transfer through the springs.
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -22,6 +23,8 @@ namespace crashsim {
 namespace {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat2 = Eigen::Matrix2d;
+using Vec2 = Eigen::Vector2d;
 
 // A node within this distance above the road still counts as touching it: RK4 stages between two
 // clamped end points see the road curve away by about xi'' dt^2 / 2.
@@ -39,6 +42,11 @@ constexpr double kRimProgression_m = 0.02;
 // Footprint averaging: bisection depth of a window's integral where no element identity proves a piece planar
 // (analytic test terrains), and on meshes (every verified piece is exact; the limit only bounds the work).
 constexpr int kEnvelopeDepthUnknown = 4, kEnvelopeDepthMesh = 10;
+// A wheel's spin/deflection mode is integrated by exponential time differencing (WheelModeStep) where the step
+// resolves it coarsely, |lambda| dt above this: there RK4's per-step amplification of the mode (roots near 118
+// degrees in the complex plane) is 57 % off the exact one, and RK4 turns unstable at 2.6. Below it RK4 is the
+// more accurate of the two (at 5 ms on the bench manoeuvre 0.03 mm against 0.13 mm at the end of the steer).
+constexpr double kCoarseMode = 2.0;
 
 int axle_of(int w) { return w / 2; }
 double side_of(int w) { return (w % 2 == 0) ? 1.0 : -1.0; }  // +1 left (y+), -1 right
@@ -658,13 +666,158 @@ StepStatus report_no_ground(double t_s, const Eval& ev, VehicleOutputs& out) {
   return StepStatus::no_ground;
 }
 
+// A free wheel's spin and fore-aft deflection (rows and columns: spin rate, deflection) linearised at state x
+// from its evaluation there: u' = (V_sx - V_r u / sigma) / D (deflection_rate_long) and I Omega' = -R N f_x(u, u'),
+// f_x's rates from the tyre. The wheel/tread mode: at free rolling on dry asphalt about -140 +- 264i s^-1 (compact
+// car, front), so RK4 resolves it at 2 ms (|lambda| dt 0.6) and turns unstable beyond about 8.7 ms.
+PerWheel<Mat2> wheel_modes(const Ctx& c, const StateVector& x, const Eval& ev) {
+  const VehicleDerived& d = c.d;
+  const double R = c.p.wheel_radius_m, X = kCoarseMode / c.dt;
+  PerWheel<Mat2> modes;
+  for (int w = 0; w < kWheels; ++w) {
+    const WheelEval& we = ev.w[w];
+    modes[w].setZero();
+    if (!we.contact_on || !(we.normal > 0)) continue;
+    TyreCurveMemo& memo = (*ev.curves)[w];
+    const TyreCurves& curves = memo.get(we.ground.friction);
+    const double cd = memo.constants(c.p.relaxation_length_long_m, d.spin_mass_per_load, d.g).carcass_damping;
+    const double torque = -R * we.normal * c.inv_spin_inertia[w];  // spin acceleration per unit f_x
+    // |lambda| <= |m| + sqrt(m^2 + |det|), bounded with the rates' largest values, those at zero slip (the curve's
+    // slope falls towards the peak) and D = 1: where even that bound is finely resolved (|lambda| dt <= X dt, squared
+    // out), WheelModeStep leaves the wheel to RK4 and the curve need not be evaluated.
+    const double k0 = curves.lon.initial_slope() * curves.lon.rho_slide * d.inv_sigma_x;
+    const double u_rate = we.ref_speed * d.inv_sigma_x, a00 = -torque * cd * R, a01 = -torque * (k0 + cd * u_rate);
+    const double mb = 0.5 * (a00 + u_rate);
+    if (mb <= X && a00 * u_rate + a01 * R <= X * (X - 2.0 * mb)) continue;
+    TyreSlip ts;
+    ts.slip_long = x[vs::kDeflLong + w] * d.inv_sigma_x;
+    ts.tan_slip_angle = x[vs::kDeflLat + w] * d.inv_sigma_y;
+    ts.ref_speed = we.ref_speed;
+    ts.carcass_damping = cd;
+    const TyreLongRates r = tyre_long_rates(curves, ts, we.lat_peak);
+    if (r.per_slip == 0) continue;  // at or past the peak, or slow: no fast oscillation
+    // u' per unit slip velocity: deflection_rate_long's 1 / D.
+    const double inv_D = deflection_rate_long(curves, 1.0, we.ref_speed, 0.0, cd);
+    const double du_dspin = -R * inv_D, du_du = -u_rate * inv_D;
+    modes[w] << torque * r.per_defl_rate * du_dspin,
+        torque * (r.per_slip * d.inv_sigma_x + r.per_defl_rate * du_du), du_dspin, du_du;
+  }
+  return modes;
+}
+
+using Cplx = std::complex<double>;
+Cplx exp_c(Cplx z) {  // own sine and cosine: the same bits with and without FMA (sincos.h)
+  const SinCos sc = sin_cos(z.imag());
+  return std::exp(z.real()) * Cplx(sc.c, sc.s);
+}
+
+Vec2 fast(const StateVector& x, int w) { return {x[vs::kSpinRate + w], x[vs::kDeflLong + w]}; }
+void set_fast(StateVector& x, int w, const Vec2& v) { x[vs::kSpinRate + w] = v.x(), x[vs::kDeflLong + w] = v.y(); }
+
+// Exponential time differencing RK4 (Cox & Matthews, J. Comput. Phys. 176 (2002) 430-455, eqs. 26-29) on the wheel
+// modes the step resolves coarsely: with a mode's linear part A held over the step, d = y - x the change over it and
+// n = f - A d the remainder, the stages are a = h/2 P n1, b = h/2 P n2, c = E a + h/2 P (2 n3 - n1) (E = exp(A h/2),
+// P = phi1(A h/2)) and d' = h (F1 n1 + 2 F2 (n2 + n3) + F3 n4), F the Cox-Matthews weights of A h. The linear mode
+// and a constant forcing of it are integrated exactly (an integrating factor alone, Lawson's, puts the forcing's
+// quasi-static response through RK4's quadrature: 10 times RK4's error at 5 ms here). Fourth order; for A -> 0 it
+// is RK4, whose stage times it keeps (the other rows are RK4's).
+class WheelModeStep {
+ public:
+  // Wheels that are free (not held, the brake not stopping them within the step), resolved coarsely, and with
+  // distinct roots (a critically damped mode's divided differences are ill-conditioned: RK4 takes it).
+  WheelModeStep(const Ctx& c, const VehicleState& s, const Eval& ev, const PerWheel<Mat2>& modes) : h_(c.dt) {
+    for (int w = 0; w < kWheels; ++w) {
+      const Mat2& A = modes[w];
+      if (s.locked[w] || A.isZero(0.0)) continue;
+      const double cap = std::max(0.0, c.in.brake_torque_capacity_Nm[w]);
+      if (cap > 0 && std::abs(stopping_torque(c, w, s.x[vs::kSpinRate + w], ev.w[w].torque_other)) <= cap) continue;
+      const double m = 0.5 * A.trace();
+      const Cplx root = std::sqrt(Cplx(m * m - A.determinant())), l1 = m + root, l2 = m - root;
+      const double radius = std::max(std::abs(l1), std::abs(l2));
+      on_[w] = std::abs(root) > 1e-3 * radius && radius * h_ > kCoarseMode;
+      if (!on_[w]) continue;
+      any_ = true;
+      A_[w] = A;
+      prepare(w, h_ * A, h_ * l1, h_ * l2);
+    }
+  }
+  // n_i = k_i - A (Y_i - x) for stage i (0-3) evaluated at y.
+  void record(int i, const StateVector& x, const StateVector& y, const StateVector& k) {
+    if (!any_) return;
+    for (int w = 0; w < kWheels; ++w)
+      if (on_[w]) n_[i][w] = fast(k, w) - A_[w] * (fast(y, w) - fast(x, w));
+  }
+  // The next stage's wheel rows (y holds RK4's stage i + 2).
+  void stage(int i, const StateVector& x, StateVector& y) {
+    if (!any_) return;
+    for (int w = 0; w < kWheels; ++w) {
+      if (!on_[w]) continue;
+      Vec2 d;
+      if (i == 0) d = a_[w] = 0.5 * h_ * (phi_[w] * n_[0][w]);
+      else if (i == 1) d = 0.5 * h_ * (phi_[w] * n_[1][w]);
+      else d = half_[w] * a_[w] + 0.5 * h_ * (phi_[w] * (2.0 * n_[2][w] - n_[0][w]));
+      set_fast(y, w, fast(x, w) + d);
+    }
+  }
+  // The step: RK4's for the other rows, these for the wheel rows.
+  void finish(StateVector& x, const StateVector& k1, const StateVector& k2, const StateVector& k3,
+              const StateVector& k4) const {
+    PerWheel<Vec2> x0;
+    for (int w = 0; w < kWheels; ++w)
+      if (on_[w]) x0[w] = fast(x, w);
+    x += h_ / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    for (int w = 0; w < kWheels; ++w)
+      if (on_[w])
+        set_fast(x, w, x0[w] + h_ * (F_[0][w] * n_[0][w] + 2.0 * (F_[1][w] * (n_[1][w] + n_[2][w])) +
+                                     F_[2][w] * n_[3][w]));
+  }
+
+ private:
+  // exp(Z/2), phi1(Z/2) and the weights of Z = A h, each g(Z) the line alpha I + beta Z through g at Z's distinct
+  // roots z1, z2 (Cayley-Hamilton): real for a real Z; for a conjugate pair g(z2) = conj g(z1).
+  void prepare(int w, const Mat2& Z, Cplx z1, Cplx z2) {
+    struct G {
+      Cplx half, phi, f1, f2, f3;
+    };
+    const auto at = [](Cplx z) {
+      const Cplx e = exp_c(0.5 * z), ez = e * e, iz = 1.0 / z, iz3 = iz * iz * iz;
+      return G{e, 2.0 * (e - 1.0) * iz, (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) * iz3,
+               (2.0 + z + ez * (z - 2.0)) * iz3, (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) * iz3};
+    };
+    const G g1 = at(z1);
+    const G g2 = z1.imag() != 0 ? G{std::conj(g1.half), std::conj(g1.phi), std::conj(g1.f1), std::conj(g1.f2),
+                                    std::conj(g1.f3)}
+                                : at(z2);
+    const Cplx inv_dz = 1.0 / (z1 - z2);
+    const auto line = [&](Cplx a, Cplx b, double scale) -> Mat2 {  // g(scale Z) from g at scale z1, scale z2
+      const Cplx beta = (a - b) * inv_dz / scale, alpha = a - beta * (scale * z1);
+      return alpha.real() * Mat2::Identity() + (beta.real() * scale) * Z;
+    };
+    half_[w] = line(g1.half, g2.half, 0.5);
+    phi_[w] = line(g1.phi, g2.phi, 0.5);
+    F_[0][w] = line(g1.f1, g2.f1, 1.0);
+    F_[1][w] = line(g1.f2, g2.f2, 1.0);
+    F_[2][w] = line(g1.f3, g2.f3, 1.0);
+  }
+
+  double h_;
+  bool any_ = false;
+  PerWheel<bool> on_{};
+  PerWheel<Mat2> A_, half_, phi_;
+  std::array<PerWheel<Mat2>, 3> F_;
+  std::array<PerWheel<Vec2>, 4> n_;
+  PerWheel<Vec2> a_;
+};
+
 // The step's first stage: the end-of-step derivative of the last step when nothing it read has changed (only the
 // spin rows redone for the new torques), else evaluated.
-bool first_stage(const Ctx& c, const VehicleState& s, FirstStage& fs, StateVector& k1, Eval& ev) {
+bool first_stage(const Ctx& c, const VehicleState& s, FirstStage& fs, StateVector& k1, Eval& ev,
+                 PerWheel<Mat2>& modes) {
   const VehicleInputs& in = c.in;
   if (fs.valid && fs.steering_wheel_rad == in.steering_wheel_rad && fs.dt_s == c.dt && fs.locked == s.locked &&
       std::memcmp(fs.x.data(), s.x.data(), sizeof(double) * vs::kSize) == 0) {  // the same bits
     k1 = fs.dx;
+    modes = fs.wheel_mode;
     const StateIn q = state_view(s.x);
     const Rates dq = state_view(k1);
     for (int w = 0; w < kWheels; ++w) {
@@ -673,7 +826,9 @@ bool first_stage(const Ctx& c, const VehicleState& s, FirstStage& fs, StateVecto
     }
     return true;
   }
-  return derivative(c, s.x, k1, ev) == StepStatus::ok;
+  if (derivative(c, s.x, k1, ev) != StepStatus::ok) return false;
+  modes = wheel_modes(c, s.x, ev);
+  return true;
 }
 
 // A held wheel slips as soon as the torque needed to hold it exceeds the brake's capacity.
@@ -969,19 +1124,32 @@ StepStatus vehicle_step(const VehicleModel& m, const VehicleEnv& env, const Vehi
   ev.curves = &scratch.tyre_curves;
   ev.grounds = &scratch.grounds;
   for (int w = 0; w < kWheels; ++w) ev.w[w].ground.element = scratch.ground_element[w];
-  StateVector k1, k2, k3, k4;
+  StateVector k1, k2, k3, k4, y;
   FirstStage& fs = scratch.first_stage;
-  if (!first_stage(c, s, fs, k1, ev)) return report_no_ground(t_s, ev, out);
+  PerWheel<Mat2> modes;
+  if (!first_stage(c, s, fs, k1, ev, modes)) return report_no_ground(t_s, ev, out);
   if (release_locks(in, ev, s) && derivative(c, s.x, k1, ev) != StepStatus::ok)
     return report_no_ground(t_s, ev, out);
-  if (derivative(c, s.x + 0.5 * dt * k1, k2, ev) != StepStatus::ok ||
-      derivative(c, s.x + 0.5 * dt * k2, k3, ev) != StepStatus::ok ||
-      derivative(c, s.x + dt * k3, k4, ev) != StepStatus::ok)
-    return report_no_ground(t_s, ev, out);
-  s.x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  // RK4, with the wheel modes it would resolve coarsely integrated exactly (WheelModeStep).
+  WheelModeStep mf(c, s, ev, modes);
+  mf.record(0, s.x, s.x, k1);
+  y = s.x + 0.5 * dt * k1;
+  mf.stage(0, s.x, y);
+  if (derivative(c, y, k2, ev) != StepStatus::ok) return report_no_ground(t_s, ev, out);
+  mf.record(1, s.x, y, k2);
+  y = s.x + 0.5 * dt * k2;
+  mf.stage(1, s.x, y);
+  if (derivative(c, y, k3, ev) != StepStatus::ok) return report_no_ground(t_s, ev, out);
+  mf.record(2, s.x, y, k3);
+  y = s.x + dt * k3;
+  mf.stage(2, s.x, y);
+  if (derivative(c, y, k4, ev) != StepStatus::ok) return report_no_ground(t_s, ev, out);
+  mf.record(3, s.x, y, k4);
+  mf.finish(s.x, k1, k2, k3, k4);
   const double t_end = t_s + dt;
   fs.valid = false;
   if (derivative(c, s.x, fs.dx, ev) != StepStatus::ok) return report_no_ground(t_end, ev, out);
+  fs.wheel_mode = wheel_modes(c, s.x, ev);
   const StepStatus st = check(m.params, t_end, s, ev, out);
   if (st != StepStatus::ok) return st;
   const bool changed = clamp_after_step(c, ev, s, scratch);

@@ -18,6 +18,7 @@ struct FrictionCurve {
   double scale = 0, slope0 = 0;     // mu_peak / den; d mu / d rho at 0
   double value(double rho) const;
   double initial_slope() const { return slope0; }  // d mu / d rho at rho = 0
+  double slope(double rho) const;                   // d mu / d |rho|: 0 at the peak and beyond full slide
   double rising_inverse(double mu) const;  // rho in [0, 1] with value(rho) = mu, for 0 <= mu <= mu_peak
 };
 // Solves the shape. rho_slide >= 2 (slip_peak <= 0.5) always has one for 0 <= mu_slide <= mu_peak;
@@ -122,5 +123,14 @@ inline double deflection_rate_long(const TyreCurves& c, double slip_vel_long, do
 // lat_peak: lateral_peak_slip() for the wheel's cornering stiffness.
 TyreCoeffs tyre_coefficients(const TyreCurves& c, const TyreSlip& s, double lat_peak, double relaxation_long_m,
                              double relaxation_lat_m, double gravity);
+
+// The fore-aft force's local rates per unit load below the peak, where the wheel/tread mode is a fast, lightly
+// damped oscillation (the vehicle integrates it exactly over a step, docs/vehicle.md "Numerics"):
+// d f_x / d slip_long and d f_x / d defl_rate_long (through the carcass damper). Zero at or past the combined peak
+// and where the standstill damping fades in (the mode is then slow, or not an oscillation of the wheel).
+struct TyreLongRates {
+  double per_slip = 0, per_defl_rate = 0;
+};
+TyreLongRates tyre_long_rates(const TyreCurves& c, const TyreSlip& s, double lat_peak);
 
 }  // namespace crashsim
