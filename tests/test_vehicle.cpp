@@ -569,17 +569,28 @@ TEST_CASE("bump: nodes ride the footprint mean of the road, wheels hop at speed 
   }
 }
 
-TEST_CASE("first same as last: reusing the end-of-step derivative changes no bit of the run") {
-  // Over the bump (a wheel leaves the road and lands), with a steering hold and brakes ramping to lock:
-  // the same run with the reuse disabled before every step must give the same state at every step. At 10 ms on
-  // flat ground the wheel modes are integrated exactly until the brakes take the wheels (WheelModeStep).
+namespace {
+// The caches' bit-identity tests run twice, each a SUBCASE: at 0.5 ms over the bump (a wheel leaves the road and
+// lands), and at 10 ms on flat ground, where the wheel modes are integrated exponentially (WheelModeStep) until the
+// brakes take the wheels; both with steering and brakes ramping to lock.
+struct CacheRuns {
   BumpRoad bump;
   Plane flat;
   const Terrain* road = &bump;
   double dt = 5e-4;
-  SUBCASE("0.5 ms over the bump") {}
-  SUBCASE("10 ms on flat ground") { road = &flat, dt = 1e-2; }
-  Sim a(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0}), b(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0});
+  VehicleStart start{0, 0, 0, 50 / 3.6, 0};
+  CacheRuns() {
+    SUBCASE("0.5 ms over the bump") {}
+    SUBCASE("10 ms on flat ground") { road = &flat, dt = 1e-2; }
+  }
+};
+}  // namespace
+
+TEST_CASE("first same as last: reusing the end-of-step derivative changes no bit of the run") {
+  // The same run with the reuse disabled before every step must give the same state at every step (CacheRuns).
+  const CacheRuns runs;
+  const double dt = runs.dt;
+  Sim a(*runs.road, runs.start), b(*runs.road, runs.start);
   a.dt = b.dt = dt;
   long reused = 0, steps = 0, differing = 0;
   for (long i = 0; i < std::lround(4.0 / dt); ++i) {
@@ -602,16 +613,11 @@ TEST_CASE("first same as last: reusing the end-of-step derivative changes no bit
 }
 
 TEST_CASE("a copy of VehicleState is a checkpoint: resumed with a fresh scratch, the run changes no bit") {
-  // Over the bump with steering and brakes (the caches all in use): run on, and resume a copy taken at 1 s in a
-  // second vehicle whose caches start empty. At 10 ms on flat ground the wheel modes' integrating step is in use
-  // (its linearisation comes from the first-stage cache).
-  BumpRoad bump;
-  Plane flat;
-  const Terrain* road = &bump;
-  double dt = 5e-4;
-  SUBCASE("0.5 ms over the bump") {}
-  SUBCASE("10 ms on flat ground") { road = &flat, dt = 1e-2; }
-  Sim a(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0}), b(*road, VehicleStart{0, 0, 0, 50 / 3.6, 0});
+  // The caches all in use (CacheRuns; at 10 ms the wheel modes' linearisation comes from the first-stage cache):
+  // run on, and resume a copy taken at 1 s in a second vehicle whose caches start empty.
+  const CacheRuns runs;
+  const double dt = runs.dt;
+  Sim a(*runs.road, runs.start), b(*runs.road, runs.start);
   a.dt = b.dt = dt;
   const auto inputs = [](Sim& sim) {
     const double t = sim.t_s();

@@ -682,13 +682,17 @@ PerWheel<Mat2> wheel_modes(const Ctx& c, const StateVector& x, const Eval& ev) {
     const TyreCurves& curves = memo.get(we.ground.friction);
     const double cd = memo.constants(c.p.relaxation_length_long_m, d.spin_mass_per_load, d.g).carcass_damping;
     const double torque = -R * we.normal * c.inv_spin_inertia[w];  // spin acceleration per unit f_x
-    // |lambda| <= |m| + sqrt(m^2 + |det|), bounded with the rates' largest values, those at zero slip (the curve's
-    // slope falls towards the peak) and D = 1: where even that bound is finely resolved (|lambda| dt <= X dt, squared
-    // out), WheelModeStep leaves the wheel to RK4 and the curve need not be evaluated.
+    // u' per unit slip velocity: deflection_rate_long's 1 / D.
+    const double inv_D = deflection_rate_long(curves, 1.0, we.ref_speed, 0.0, cd);
+    const double du_dspin = -R * inv_D, du_du = -we.ref_speed * d.inv_sigma_x * inv_D;
+    // |lambda| <= max(sqrt(det), 2 |m|), and the entries' signs are fixed: |m| and det grow with |A_00| <= |torque| c R
+    // / D and |A_01| <= |torque| C_k / sigma, the rates' values at zero slip (the curve's slope falls towards the
+    // peak). Where even that bound is finely resolved, WheelModeStep leaves the wheel to RK4 and the curve need not
+    // be evaluated.
     const double k0 = curves.lon.initial_slope() * curves.lon.rho_slide * d.inv_sigma_x;
-    const double u_rate = we.ref_speed * d.inv_sigma_x, a00 = -torque * cd * R, a01 = -torque * (k0 + cd * u_rate);
-    const double mb = 0.5 * (a00 + u_rate);
-    if (mb <= X && a00 * u_rate + a01 * R <= X * (X - 2.0 * mb)) continue;
+    const double a00 = -torque * cd * -du_dspin, a01 = -torque * k0;  // magnitudes
+    const double m0 = 0.5 * (a00 - du_du), det0 = a00 * -du_du + a01 * -du_dspin;
+    if (std::max(det0, 4 * m0 * m0) <= X * X) continue;
     TyreSlip ts;
     ts.slip_long = x[vs::kDeflLong + w] * d.inv_sigma_x;
     ts.tan_slip_angle = x[vs::kDeflLat + w] * d.inv_sigma_y;
@@ -696,9 +700,6 @@ PerWheel<Mat2> wheel_modes(const Ctx& c, const StateVector& x, const Eval& ev) {
     ts.carcass_damping = cd;
     const TyreLongRates r = tyre_long_rates(curves, ts, we.lat_peak);
     if (r.per_slip == 0) continue;  // at or past the peak, or slow: no fast oscillation
-    // u' per unit slip velocity: deflection_rate_long's 1 / D.
-    const double inv_D = deflection_rate_long(curves, 1.0, we.ref_speed, 0.0, cd);
-    const double du_dspin = -R * inv_D, du_du = -u_rate * inv_D;
     modes[w] << torque * r.per_defl_rate * du_dspin,
         torque * (r.per_slip * d.inv_sigma_x + r.per_defl_rate * du_du), du_dspin, du_du;
   }
@@ -719,8 +720,9 @@ void set_fast(StateVector& x, int w, const Vec2& v) { x[vs::kSpinRate + w] = v.x
 // n = f - A d the remainder, the stages are a = h/2 P n1, b = h/2 P n2, c = E a + h/2 P (2 n3 - n1) (E = exp(A h/2),
 // P = phi1(A h/2)) and d' = h (F1 n1 + 2 F2 (n2 + n3) + F3 n4), F the Cox-Matthews weights of A h. The linear mode
 // and a constant forcing of it are integrated exactly (an integrating factor alone, Lawson's, puts the forcing's
-// quasi-static response through RK4's quadrature: 10 times RK4's error at 5 ms here). Fourth order; for A -> 0 it
-// is RK4, whose stage times it keeps (the other rows are RK4's).
+// quasi-static response through RK4's quadrature: 10 times RK4's error at 5 ms here). Fourth order classically
+// (lower for stiff problems, Hochbruck & Ostermann 2005); for A -> 0 it is RK4, whose stage times it keeps (the
+// other rows are RK4's).
 class WheelModeStep {
  public:
   // Wheels that are free (not held, the brake not stopping them within the step), resolved coarsely, and with
@@ -1130,7 +1132,7 @@ StepStatus vehicle_step(const VehicleModel& m, const VehicleEnv& env, const Vehi
   if (!first_stage(c, s, fs, k1, ev, modes)) return report_no_ground(t_s, ev, out);
   if (release_locks(in, ev, s) && derivative(c, s.x, k1, ev) != StepStatus::ok)
     return report_no_ground(t_s, ev, out);
-  // RK4, with the wheel modes it would resolve coarsely integrated exactly (WheelModeStep).
+  // RK4, with the wheel modes it would resolve coarsely integrated by exponential time differencing (WheelModeStep).
   WheelModeStep mf(c, s, ev, modes);
   mf.record(0, s.x, s.x, k1);
   y = s.x + 0.5 * dt * k1;
