@@ -445,3 +445,32 @@ TEST_CASE("driver keys: conflicting controls, a trigger with both kinds, gear ra
   c["vehicle"]["powertrain"] = {{"gear_ratios", {3.0, 3.5}}};
   refused(c, "ratios", "/vehicle/powertrain/gear_ratios/1: expected ratios decreasing");
 }
+
+// A scheduled steer is held over each step at its mid-step value (the midpoint rule, second order); held from the
+// step's start it lagged by dt / 2, which delays the whole manoeuvre and moves the car's lateral position at the end
+// by its lateral speed times dt / 2 (8.9 mm at 4 ms here; measured before: 8.8 mm, halving with the step). A 60
+// km/h coasting lane change (40 deg of steering wheel up over 1 s, back over 1 s), at 4 ms against 0.125 ms.
+TEST_CASE("a scheduled steer is held at its mid-step value: no lag of half a step in the path") {
+  struct End { double y_m, vy_world_mps; };
+  const auto end_at = [](double dt) {
+    json c = base_case("mid_sedan");
+    c["simulation"]["duration_s"] = 3.0;
+    c["simulation"]["dt_s"] = dt;
+    c["simulation"]["output_hz"] = 50;
+    c["road"]["width_m"] = 20.0;  // the car ends 8 m to the left
+    c["initial"]["speed_kmh"] = 60;
+    c["brakes"] = {{"abs", false}};  // the ABS bounds the step at its 2 ms control period
+    c["driver"] = {{"steer", json::array({{{"t_s", 0.0}, {"steering_wheel_deg", 0}},
+                                          {{"t_s", 1.0}, {"steering_wheel_deg", 40}},
+                                          {{"t_s", 2.0}, {"steering_wheel_deg", 0}}})}};
+    const Results r = simulate(load(c, "mid_step_steer"));
+    REQUIRE(r.end_reason == EndReason::duration);
+    const Sample& e = r.vehicles[0].samples.back();
+    return End{e.y_m, e.vx_mps * std::sin(e.yaw_rad) + e.vy_mps * std::cos(e.yaw_rad)};
+  };
+  const End ref = end_at(0.000125), coarse = end_at(0.004);
+  const double lag_shift = ref.vy_world_mps * 0.5 * 0.004;
+  MESSAGE("lateral position at 4 ms off by ", coarse.y_m - ref.y_m, " m; a dt / 2 lag would move it ", lag_shift, " m");
+  CHECK(lag_shift > 0.008);
+  CHECK(std::abs(coarse.y_m - ref.y_m) < 0.02 * lag_shift);
+}

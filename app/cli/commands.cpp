@@ -33,7 +33,8 @@ usage:
   crashsim run CASE.json -o DIR [options]   simulate a case; write results (and pictures) into DIR
   crashsim validate CASE.json...            check case files; print "ok" or the first error of each
   crashsim check-step CASE.json [-o DIR]    run the case at its dt_s and at dt_s / 2 and compare stopping
-                                            distance and final position (converged: both change < 0.5 %);
+                                            distance and final position (converged: both change < 0.5 %;
+                                            if not, a run at dt_s / 4 tells converging from scattering);
                                             -o DIR also writes DIR/step-check.json
   crashsim reconstruct CASE.json -o DIR [--threads N] [options]
                                             fit the case's unknowns to its evidence; write

@@ -254,25 +254,29 @@ DriverCommand driver_step(const Driver& d, const VehicleModel& vm, const DriverV
   if (d.reaction) watch_trigger(*d.reaction, v, s);
   auto acting_at = [&](double t) { return d.reaction && s.action_t_s >= 0 && t >= s.action_t_s; };
   const bool acting = acting_at(v.t_s);
+  // A scheduled steer or throttle is held over the step at its value at mid-step (the step's start lagged it by
+  // dt / 2, a first-order error; the midpoint's is second order); the path follower and the speed holder are
+  // controllers sampling at the step's start.
+  const double mid = v.t_s + 0.5 * dt;
   if (acting) {
     c.pedal_force_N = d.reaction->pedal_force_N.at(v.t_s - s.action_t_s);
   } else if (d.speed) {
     hold_speed(*d.speed, v, dt, s, c);
   } else {
     c.pedal_force_N = d.pedal_force_N.at(v.t_s);
-    c.throttle = d.throttle.at(v.t_s);
+    c.throttle = d.throttle.at(mid);
   }
   const double end = v.t_s + dt;
   const double pedal_end = acting_at(end) ? d.reaction->pedal_force_N.at(end - s.action_t_s)
                            : d.speed      ? c.pedal_force_N
                                           : d.pedal_force_N.at(end);
   c.pedal_rate_N_per_s = (pedal_end - c.pedal_force_N) / dt;
-  if (acting && !d.reaction->steering_wheel_rad.points.empty())
-    c.steering_wheel_rad = d.reaction->steering_wheel_rad.at(v.t_s - s.action_t_s);
+  if (acting_at(mid) && !d.reaction->steering_wheel_rad.points.empty())
+    c.steering_wheel_rad = d.reaction->steering_wheel_rad.at(mid - s.action_t_s);
   else if (d.path)
     c.steering_wheel_rad = follow_path(*d.path, vm, v, dt, s, k);
   else
-    c.steering_wheel_rad = d.steering_wheel_rad.at(v.t_s);
+    c.steering_wheel_rad = d.steering_wheel_rad.at(mid);
   s.steering_wheel_rad = c.steering_wheel_rad;
   s.last_t_s = v.t_s, s.last_x_m = v.position_m.x();
   return c;

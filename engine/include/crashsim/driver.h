@@ -106,8 +106,10 @@ struct DriverView {
 
 struct DriverCommand {
   double pedal_force_N = 0, steering_wheel_rad = 0, throttle = 0;
-  // The pedal's rate over the step: a schedule is a known function of time (the brakes follow it linearly to the
-  // step's end); the speed holder's command is held (0).
+  // pedal_force_N is the step's start value and this its rate over the step: a schedule is a known function of time
+  // (the brakes follow it linearly to the step's end); the speed holder's command is held (0). A scheduled steer
+  // and throttle are their mid-step values (held over the step: the midpoint rule); a controller's are sampled at
+  // the step's start.
   double pedal_rate_N_per_s = 0;
   bool engaged = false;  // clutch may close (Driver::drives)
 };

@@ -18,7 +18,7 @@ struct VehicleSimState {
   BrakeOutputs brake_out;
   double pedal_force_N = 0;  // at the last step's end (the command holds its start and its rate)
   DriverState driver;
-  DriverCommand command;  // the driver's, at the last step's start
+  DriverCommand command;  // the driver's for the last step (computed at its start)
   PowertrainState powertrain;
   PowertrainOutput powertrain_out;
   VehicleInputs inputs;   // held over the last step (outputs are recomputed with them after a collision)
