@@ -185,8 +185,8 @@ inline StateView<const double> state_view(const StateVector& x) { return vs_deta
 struct FirstStage {
   StateVector x = StateVector::Zero(), dx = StateVector::Zero();
   PerWheel<double> tyre_torque_Nm{};
-  // Each free wheel's spin/fore-aft deflection mode linearised at x (docs/vehicle.md "Numerics"): the next
-  // step's integrating factor
+  // Each free wheel's spin/fore-aft deflection mode linearised at x (docs/vehicle.md "Numerics"): the linear part
+  // the next step integrates exactly where it resolves the mode coarsely (WheelModeStep).
   PerWheel<Eigen::Matrix2d> wheel_mode{};
   PerWheel<bool> locked{};
   double steering_wheel_rad = 0, dt_s = 0;
