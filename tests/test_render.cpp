@@ -871,10 +871,15 @@ TEST_CASE("two vehicles, charts: one curve per vehicle with its name in the lege
     for (const SceneVehicle& veh : run->in.vehicles)
       curves += same_color(l->color, veh.colour) && l->pts.size() == veh.samples.size();
   CHECK(curves == 3 * 2);  // a_x, a_y, a_z
-  // Both impacts happen at one time: one shared marker; the rests differ and name their vehicle.
-  CHECK(has_text(sc, "Impact"));
+  // The collision is marked once, by the two vehicles' names; the rests differ and name their vehicle.
+  CHECK(has_text(sc, "impact A \u00d7 B"));
   CHECK(has_text(sc, "Rest \u00b7 A"));
   CHECK(has_text(sc, "Rest \u00b7 B"));
+  int impact_lines = 0;  // the accelerations figure's three panels, one dashed line each
+  const Color red = event_color(SceneEventKind::impact_start);
+  for (const Polyline* l : items_of<Polyline>(sc))
+    impact_lines += l->color.r == red.r && l->color.g == red.g && l->color.b == red.b && l->dash_px > 0;
+  CHECK(impact_lines == 3);
 }
 
 TEST_CASE("two vehicles, animation and chase: every vehicle in the frame, camera on the first") {

@@ -221,6 +221,7 @@ struct Curve {
   const SceneVehicle* veh;
   std::string title;
   Color color;
+  const SceneInput* run;
 };
 
 std::vector<Curve> curves_of(const std::vector<const SceneInput*>& runs) {
@@ -230,7 +231,7 @@ std::vector<Curve> curves_of(const std::vector<const SceneInput*>& runs) {
       std::string title = r->title;
       if (r->vehicles.size() > 1) title = runs.size() > 1 ? r->title + " \u00b7 " + veh.name : veh.name;
       const Color c = r->vehicles.size() > 1 ? rgba(veh.colour.r, veh.colour.g, veh.colour.b) : kRunColor[out.size() % 6];
-      out.push_back({&veh, title, c});
+      out.push_back({&veh, title, c, r});
     }
   return out;
 }
@@ -265,6 +266,17 @@ std::vector<Marker> event_markers(const std::vector<Curve>& runs, bool along_roa
       for (const std::string& t : f.runs) f.m.label += " \u00b7 " + t;
     out.push_back(f.m);
   }
+  // Collisions between vehicles (a run's, not one vehicle's): at their time or their point's x, named as on the
+  // top view; with several runs overlaid, after the run's title.
+  std::vector<const SceneInput*> drawn;
+  for (const Curve& r : runs)
+    if (std::find(drawn.begin(), drawn.end(), r.run) == drawn.end()) drawn.push_back(r.run);
+  for (const SceneInput* in : drawn)
+    for (const SceneCollision& c : in->collisions) {
+      std::string label = "impact " + in->vehicles[c.vehicles[0]].name + " \u00d7 " + in->vehicles[c.vehicles[1]].name;
+      if (drawn.size() > 1) label += " \u00b7 " + in->title;
+      out.push_back({along_road ? c.point_m.x() : c.t_s, label, event_color(SceneEventKind::impact_start)});
+    }
   return out;
 }
 

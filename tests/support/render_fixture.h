@@ -180,12 +180,8 @@ inline std::unique_ptr<Run> make_two_vehicle_run() {
   const Vec2 dirB = vB.normalized();
   in.vehicles = {kinematic_vehicle("A", 0, mA, {30.0, -1.75}, vA, c.v_post_mps[0], tc, 6.0, 1.2, 3.5),
                  kinematic_vehicle("B", 1, mB, Vec2(c.point_m - 2.2 * dirB), vB, c.v_post_mps[1], tc, 6.0, -1.6, 3.5)};
-  in.collisions = {c};
+  in.collisions = {c};  // a collision between vehicles is the run's, not a vehicle event (as crashsim run gives it)
   in.end_reason = EndReason::rest;
-  for (SceneVehicle& veh : in.vehicles) {
-    const Sample at = interpolate(veh.samples, tc);
-    veh.events.insert(veh.events.begin(), {tc, SceneEventKind::impact_start, "Impact", at.x_m, at.y_m, at.yaw_rad});
-  }
   return run;
 }
 
