@@ -128,7 +128,7 @@ namespace {
 // The carcass's fore-aft stiffness at standstill per unit load (1/m): the curve's initial slope over the relaxation
 // length.
 double standstill_stiffness_per_load(const TyreCurves& c, double relaxation_long_m) {
-  return c.lon.initial_slope() * c.lon.rho_slide / relaxation_long_m;
+  return slip_stiffness_per_load(c) / relaxation_long_m;
 }
 }  // namespace
 

@@ -689,7 +689,7 @@ PerWheel<Mat2> wheel_modes(const Ctx& c, const StateVector& x, const Eval& ev) {
     // / D and |A_01| <= |torque| C_k / sigma, the rates' values at zero slip (the curve's slope falls towards the
     // peak). Where even that bound is finely resolved, WheelModeStep leaves the wheel to RK4 and the curve need not
     // be evaluated.
-    const double k0 = curves.lon.initial_slope() * curves.lon.rho_slide * d.inv_sigma_x;
+    const double k0 = slip_stiffness_per_load(curves) * d.inv_sigma_x;
     const double a00 = -torque * cd * -du_dspin, a01 = -torque * k0;  // magnitudes
     const double m0 = 0.5 * (a00 - du_du), det0 = a00 * -du_du + a01 * -du_dspin;
     if (std::max(det0, 4 * m0 * m0) <= X * X) continue;
@@ -1137,18 +1137,15 @@ StepStatus vehicle_step(const VehicleModel& m, const VehicleEnv& env, const Vehi
   // RK4, with the wheel modes it would resolve coarsely integrated by exponential time differencing (WheelModeStep).
   WheelModeStep mf(c, s, ev, modes);
   mf.record(0, s.x, s.x, k1);
-  y = s.x + 0.5 * dt * k1;
-  mf.stage(0, s.x, y);
-  if (derivative(c, y, k2, ev) != StepStatus::ok) return report_no_ground(t_s, ev, out);
-  mf.record(1, s.x, y, k2);
-  y = s.x + 0.5 * dt * k2;
-  mf.stage(1, s.x, y);
-  if (derivative(c, y, k3, ev) != StepStatus::ok) return report_no_ground(t_s, ev, out);
-  mf.record(2, s.x, y, k3);
-  y = s.x + dt * k3;
-  mf.stage(2, s.x, y);
-  if (derivative(c, y, k4, ev) != StepStatus::ok) return report_no_ground(t_s, ev, out);
-  mf.record(3, s.x, y, k4);
+  const StateVector* before[] = {&k1, &k2, &k3};
+  StateVector* stages[] = {&k2, &k3, &k4};
+  const double at[] = {0.5 * dt, 0.5 * dt, dt};  // each stage's state: x + at * the stage before's rate
+  for (int i = 0; i < 3; ++i) {
+    y = s.x + at[i] * *before[i];
+    mf.stage(i, s.x, y);
+    if (derivative(c, y, *stages[i], ev) != StepStatus::ok) return report_no_ground(t_s, ev, out);
+    mf.record(i + 1, s.x, y, *stages[i]);
+  }
   mf.finish(s.x, k1, k2, k3, k4);
   const double t_end = t_s + dt;
   fs.valid = false;

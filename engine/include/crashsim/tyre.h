@@ -110,12 +110,15 @@ inline double lateral_peak_slip(const TyreCurves& c, double c_alpha_per_load) {
 // vanish with speed. spin_mass_per_load = I / (R^2 F_z) at nominal load, s^2/m.
 double carcass_damping_per_load(const TyreCurves& c, double relaxation_long_m, double spin_mass_per_load);
 
+// C_kappa, the zero-slip fore-aft slip stiffness per unit load: the curve's initial slope per unit physical slip.
+inline double slip_stiffness_per_load(const TyreCurves& c) { return c.lon.initial_slope() * c.lon.rho_slide; }
+
 // Rate of the fore-aft deflection u (m/s) of the carcass spring-damper in series with the contact patch:
 // (V_sx - V u / sigma) / (1 + c V / C_kappa), C_kappa the zero-slip slip stiffness per unit load; at standstill
 // the deflection follows the slip velocity, at speed it relaxes over sigma.
 inline double deflection_rate_long(const TyreCurves& c, double slip_vel_long, double ref_speed, double slip_long,
                                    double carcass_damping) {
-  const double c_kappa = c.lon.initial_slope() * c.lon.rho_slide;
+  const double c_kappa = slip_stiffness_per_load(c);
   if (!(c_kappa > 0)) return slip_vel_long - ref_speed * slip_long;
   return (slip_vel_long - ref_speed * slip_long) / (1.0 + carcass_damping * ref_speed / c_kappa);
 }
