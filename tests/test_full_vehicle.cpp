@@ -541,9 +541,10 @@ TEST_CASE("Coming to rest with the brakes held: no roll-back beyond 1 cm, stop a
   }
 }
 
-// What the held tyres keep after rest (issue 15 item 4). The body pitches back from the stop's dive theta_0 (0.049,
-// 0.050, 0.067 rad: compact_car, mid_sedan, suv) with every wheel held. The contact points keep the design
-// wheelbase and track whatever the body's pitch and roll (engine/vehicle `contact_arm`: the in-plane offsets turn
+// What the held tyres keep after rest (issue 15 item 4). The body pitches back from the stop's dive theta_0 (0.038,
+// 0.040, 0.049 rad: compact_car, mid_sedan, suv; 0.051, 0.050, 0.063 before session 14's anti-dive) with every
+// wheel held. The contact points keep the design wheelbase and track whatever the body's pitch and roll
+// (engine/vehicle `contact_arm`: the in-plane offsets turn
 // with the yaw alone), so the pitch-back moves the four contacts alike, and the rocking relaxes the tyres through
 // that common displacement. Until session 11 the contacts were body points at ground level: their wheelbase grew by
 // L (1 - cos theta_0) (3.0, 3.4, 6.3 mm) in the pitch-back, and each held tyre kept a self-equilibrated wind-up of
@@ -563,7 +564,7 @@ TEST_CASE("Coming to rest: wheelbase and track unchanged through the pitch-back,
       return 0.5 * ((x.w[kFL].x_m - x.w[kRL].x_m) + (x.w[kFR].x_m - x.w[kRR].x_m));
     };
     const auto track = [](const Sample& x) { return 0.5 * ((x.w[kFL].y_m - x.w[kFR].y_m) + (x.w[kRL].y_m - x.w[kRR].y_m)); };
-    REQUIRE(s0.pitch_rad > 0.04);           // the stop's dive ...
+    REQUIRE(s0.pitch_rad > 0.03);           // the stop's dive ...
     REQUIRE(std::abs(s.pitch_rad) < 1e-3);  // ... has settled
     const double grown = wheelbase(s) - wheelbase(s0), body_points = L * (1 - std::cos(s0.pitch_rad));
     MESSAGE(preset << ": pitch at rest " << s0.pitch_rad << " rad, wheelbase grown " << grown * 1e3
@@ -604,19 +605,13 @@ void check_one_second_after_rest(const std::string& preset) {
 }
 }  // namespace
 
+// The suv failed this until session 14 (3.1 % of its loads front and rear): its body pitched 0.063 rad at the
+// standstill and rocked at a damping ratio near 0.25. With the presets' anti-dive and anti-lift (brake support
+// angles 5 and 10 degrees) and dampers sized for the body mode's stated ratio of 0.3 it pitches 0.049 rad and
+// carries 1.5 %.
 TEST_CASE("Coming to rest: one second after rest every tyre's horizontal force under 2 % of its load, left and right "
           "alike") {
-  for (const char* preset : {"compact_car", "mid_sedan"}) check_one_second_after_rest(preset);
-}
-
-// Known gap (issue 15 item 4): one second after rest the suv's body still rocks on its held tyres (pitch mode about
-// 1.2 Hz at a damping ratio near 0.25, from its 0.067 rad dive, the largest of the presets), and the tyres carry
-// that rocking: 3.1 % of their loads front and rear (no wind-up is left: 2 s later under 0.1 %, test
-// above). What would meet it: a smaller dive (anti-dive kinematics; real cars pitch about 1-1.5 degrees at 1 g) or
-// better-damped body modes. should_fail: the suite flags the day it passes.
-TEST_CASE("Coming to rest: one second after rest the suv's tyres carry under 2 % of their load" *
-          doctest::should_fail()) {
-  check_one_second_after_rest("suv");
+  for (const char* preset : {"compact_car", "mid_sedan", "suv"}) check_one_second_after_rest(preset);
 }
 
 // A car that spun with its wheels locked and slid sideways to a stop (mid_sedan, 50 km/h, 150 deg/s). After the

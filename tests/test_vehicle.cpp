@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -272,6 +273,46 @@ TEST_CASE("3 locked-wheel stop distance is v^2 / (2 mu_slide g); halving dt chan
   CHECK(std::abs(s2 - s) < 0.005 * s);
 }
 
+// Anti-dive and anti-lift (brake support angles eps_f, eps_r): in a steady locked-wheel slide (mu_slide, constant
+// deceleration) the load transfer m a h / L is the same with and without them, but the linkages carry
+// tan(eps) times the axle's braking force of it, so the springs carry that much less: 2 k_f (c_0 - c_eps) at the
+// front and 2 k_r (c_eps - c_0) at the rear equal tan(eps) |F_x| of the axle, and the dive shrinks. To second
+// order the smaller dive also moves the suspension tops, which turn with the body about its CG, by (h - R) per
+// radian relative to the CG: m_b g (h - R) / L of load per radian less goes to the front.
+TEST_CASE("8 anti-dive and anti-lift: in a steady slide the springs carry the load transfer less tan(eps) |F_x|") {
+  Plane flat;
+  const auto slide = [&flat](double eps_f, double eps_r) {
+    VehicleParams p;
+    p.brake_support_angle_rad = {eps_f, eps_r};
+    Sim sim(flat, VehicleStart{0, 0, 0, 100 / 3.6, 0}, p);
+    sim.in.brake_torque_capacity_Nm.fill(5000);
+    sim.run(3.0);  // locked from about 0.1 s; the body modes settle in about 1 s (damping ratio 0.25 at 1.3 Hz)
+    REQUIRE(sim.out.speed_mps > 2.0);
+    return sim.out;
+  };
+  const double eps_f = 5 * kPi / 180, eps_r = 10 * kPi / 180;
+  const VehicleOutputs plain = slide(0, 0), anti = slide(eps_f, eps_r);
+  const VehicleParams p;
+  const double L = p.cg_to_front_axle_m + p.cg_to_rear_axle_m;
+  const double pitch_shift = p.body_mass_kg * kGravity * (p.cg_height_m - p.wheel_radius_m) / L *
+                             (plain.pitch_rad - anti.pitch_rad);
+  for (int k = 0; k < 2; ++k) {
+    CAPTURE(k);
+    const double fx = anti.wheels[2 * k].fx_N + anti.wheels[2 * k + 1].fx_N;
+    const auto compression = [k](const VehicleOutputs& o) {
+      return 0.5 * (o.wheels[2 * k].spring_compression_m + o.wheels[2 * k + 1].spring_compression_m);
+    };
+    const double relieved = (k == 0 ? 1 : -1) * 2 * p.spring_N_per_m[k] * (compression(plain) - compression(anti));
+    MESSAGE(std::string(k == 0 ? "front" : "rear") << ": axle braking force " << fx << " N, springs relieved of " << relieved
+                                        << " N against tan(eps) |F_x| " << std::tan(k == 0 ? eps_f : eps_r) * -fx
+                                        << " N and the tops' shift " << pitch_shift << " N");
+    REQUIRE(fx < -1500);
+    CHECK(relieved == doctest::Approx(std::tan(k == 0 ? eps_f : eps_r) * -fx + pitch_shift).epsilon(0.005));
+  }
+  MESSAGE("pitch " << plain.pitch_rad << " rad without, " << anti.pitch_rad << " rad with");
+  CHECK(anti.pitch_rad < 0.8 * plain.pitch_rad);
+}
+
 TEST_CASE("6 held on a 5 % slope (along and across) and after a locked stop: drift < 1 mm in 10 s") {
   for (double dt : {5e-4, 2e-3}) {
     for (double heading : {0.0, kPi / 2}) {
@@ -440,8 +481,32 @@ TEST_CASE("parse_vehicle: presets, overrides, total mass scaling, errors") {
   CHECK(parse_error(R"({"preset": "compact_car", "cg_height_m": 0.25})").find("/vehicle/cg_height_m") != std::string::npos);
 }
 
-TEST_CASE("presets: static loads, ride frequencies in the textbook band, understeer") {
-  for (const char* name : {"compact_car", "mid_sedan", "suv"}) {
+namespace {
+// The damped quarter car's body mode (the slower pair of roots of [z_body, z_axle] on k_s, c_s, k_t, c_t):
+// natural frequency |lambda| / 2 pi and damping ratio -Re(lambda) / |lambda|.
+struct BodyMode {
+  double f_Hz = 0, zeta = 0;
+};
+BodyMode body_mode(double M, double m, double ks, double cs, double kt, double ct) {
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  A(0, 2) = A(1, 3) = 1;
+  A.row(2) << -ks / M, ks / M, -cs / M, cs / M;
+  A.row(3) << ks / m, -(ks + kt) / m, cs / m, -(cs + ct) / m;
+  const Eigen::Vector4cd l = Eigen::EigenSolver<Eigen::Matrix4d>(A).eigenvalues();
+  int slow = 0;
+  for (int i = 1; i < 4; ++i)
+    if (std::abs(l[i]) < std::abs(l[slow])) slow = i;
+  return {std::abs(l[slow]) / (2 * kPi), -l[slow].real() / std::abs(l[slow])};
+}
+}  // namespace
+
+// Each preset's description states its ride frequencies (front, rear) and a damping ratio of 0.3: of the body
+// mode on the spring in series with the tyre. Until session 14 the dampers were sized for the spring alone,
+// 2 zeta sqrt(k_s m), which gives that mode 0.25-0.27 (the tyre in series takes part of the motion from them).
+TEST_CASE("presets: static loads, ride frequencies and damping as described, understeer") {
+  const std::map<std::string, std::array<double, 2>> ride_Hz = {
+      {"compact_car", {1.3, 1.5}}, {"mid_sedan", {1.2, 1.4}}, {"suv", {1.2, 1.35}}};
+  for (const auto& [name, f_ride] : ride_Hz) {
     CAPTURE(name);
     const VehicleParams p = parse((std::string(R"({"preset": ")") + name + "\"}").c_str());
     Plane flat;
@@ -458,6 +523,10 @@ TEST_CASE("presets: static loads, ride frequencies in the textbook band, underst
       CHECK(f_body < 1.6);
       CHECK(f_hop > 9.0);
       CHECK(f_hop < 20.0);
+      const BodyMode bm = body_mode(corner, p.axle_mass_kg[k] / 2, p.spring_N_per_m[k], p.damper_Ns_per_m[k],
+                                    p.tyre_stiffness_N_per_m, p.tyre_damping_Ns_per_m);
+      CHECK(bm.f_Hz == doctest::Approx(f_ride[k]).epsilon(0.025));
+      CHECK(bm.zeta == doctest::Approx(0.3).epsilon(0.01));
     }
     CHECK(Bicycle(p).K > 0);
   }

@@ -28,6 +28,7 @@ const Key<VehicleParams> kVehicleKeys[] = {
     {"spring_N_per_m", {1e3, 1e6}, 1.0, &VehicleParams::spring_N_per_m},
     {"damper_Ns_per_m", {0, 1e5}, 1.0, &VehicleParams::damper_Ns_per_m},
     {"antiroll_Nm_per_rad", {0, 1e6}, 1.0, &VehicleParams::antiroll_Nm_per_rad},
+    {"brake_support_angle_deg", {0, 30}, kDeg, &VehicleParams::brake_support_angle_rad},
     {"jounce_travel_m", {0.01, 0.5}, 1.0, &VehicleParams::jounce_travel_m},
     {"rebound_travel_m", {0.01, 0.5}, 1.0, &VehicleParams::rebound_travel_m},
     {"bump_stop_stiffness_N_per_m", {1e3, 1e7}, 1.0, &VehicleParams::bump_stop_stiffness_N_per_m},

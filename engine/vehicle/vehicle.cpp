@@ -96,6 +96,8 @@ VehicleDerived derive(const VehicleParams& p, double g) {
     d.inv_axle_mass[k] = 1.0 / p.axle_mass_kg[k];
     d.inv_axle_roll_inertia[k] = 1.0 / p.axle_roll_inertia_kgm2[k];
   }
+  // A braking force (F_x < 0) lifts the body at the front and pulls it down at the rear.
+  d.jacking_per_fx = {-std::tan(p.brake_support_angle_rad[0]), std::tan(p.brake_support_angle_rad[1])};
   return d;
 }
 
@@ -330,6 +332,17 @@ void body_inertia(const Ctx& c, Work& k, Eval& ev) {
   k.Q.tail<3>() -= (bb.J * om).cross(Vec3(om.x(), om.y(), 0)) + w2 * Vec3(bb.J(1, 2), -bb.J(0, 2), 0);
 }
 
+// The vertical force (0, 0, f) on the body at corner w's suspension top (with its moment about the CG) and -f on
+// the axle's end.
+void vertical_pair(const VehicleDerived& d, int w, double f, Work& k) {
+  const int a = axle_of(w);
+  k.Q[2] += f;
+  k.Q[3] += k.r_top[w].y() * f;
+  k.Q[4] -= k.r_top[w].x() * f;
+  k.q_az[a] -= f;
+  k.q_ar[a] -= side_of(w) * d.half_track[a] * f;
+}
+
 // Springs, dampers, anti-roll bars and end stops between the body and the axle ends.
 void suspension(const Ctx& c, const StateIn& q, Work& k, Eval& ev) {
   const VehicleParams& p = c.p;
@@ -356,12 +369,7 @@ void suspension(const Ctx& c, const StateIn& q, Work& k, Eval& ev) {
     const double f = p.spring_N_per_m[a] * (d.spring_free_len[a] - ev.w[w].spring_len) -
                      p.damper_Ns_per_m[a] * k.len_rate[w] - s * p.antiroll_Nm_per_rad[a] * rel_roll / (2 * ht) +
                      end_stops(p, d, w, ev.w[w].spring_len);
-    // The vertical force (0, 0, f) at the suspension top and its moment about the CG.
-    k.Q[2] += f;
-    k.Q[3] += k.r_top[w].y() * f;
-    k.Q[4] -= k.r_top[w].x() * f;
-    k.q_az[a] -= f;
-    k.q_ar[a] -= s * ht * f;
+    vertical_pair(c.d, w, f, k);
   }
 }
 
@@ -482,6 +490,8 @@ void tyre_loads(const Ctx& c, const StateIn& q, Work& k, Eval& ev, const Rates& 
       we.normal = we.load / (n.z() + fxt * k.e1[w].z() + fy * k.e2[w].z());
       we.fx = we.normal * tc[w].fx;
       we.fy = we.normal * fy;
+      // Anti-dive and anti-lift: the wheel carrier's linkage, which reacts the brake, carries this vertical share.
+      vertical_pair(c.d, w, c.d.jacking_per_fx[axle_of(w)] * we.fx, k);
       Vec3 Fr = we.normal * (n + fxt * k.e1[w] + fy * k.e2[w]);
       Fr.z() = 0;  // the vertical part is the constraint reaction on the node itself
       k.add_tyre_force(Fr, k.arm[w]);

@@ -31,6 +31,10 @@ struct VehicleParams {
   std::array<double, 2> spring_N_per_m{22000.0, 20000.0};
   std::array<double, 2> damper_Ns_per_m{1800.0, 1600.0};
   std::array<double, 2> antiroll_Nm_per_rad{15000.0, 5000.0};
+  // Side-view angle of the line from the contact patch to the suspension's instant centre (brake support angle):
+  // a fore-aft tyre force F_x pushes the body up at the front and pulls it down at the rear by F_x tan(angle)
+  // (anti-dive, anti-lift; docs/vehicle.md)
+  std::array<double, 2> brake_support_angle_rad{0.0, 0.0};
   // Suspension end stops per axle (front, rear): wheel travel from static ride to the jounce bumper and to the
   // rebound stop; each stop's rate at first contact, rising progressively (docs/vehicle.md)
   std::array<double, 2> jounce_travel_m{0.07, 0.07};
@@ -237,6 +241,7 @@ struct VehicleDerived {
   // Reciprocals, so an evaluation multiplies where it would divide.
   double inv_sigma_x = 1, inv_sigma_y = 1, inv_wheel_mass = 1, inv_ax = 1, inv_az = 1;
   std::array<double, 2> inv_axle_mass{}, inv_axle_roll_inertia{};
+  std::array<double, 2> jacking_per_fx{};  // the vertical force on the body per fore-aft tyre force, per axle
 };
 
 // The vehicle of a run, compiled once (cf. mjModel): constant while it runs.
