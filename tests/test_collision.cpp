@@ -946,7 +946,10 @@ TEST_CASE("junction case: two cars pressed together after a right-angle impact, 
                   << c.v_post_mps[0].norm() * 3.6 << ", " << c.v_pre_mps[1].norm() * 3.6 << " -> "
                   << c.v_post_mps[1].norm() * 3.6 << " km/h, translational energy " << before << " -> " << after
                   << " J, dissipated " << c.energy_dissipated_J << " J");
-    CHECK(c.closing_speed_mps * 3.6 == doctest::Approx(40.2).epsilon(0.01));
+    // The compact's front strikes the sedan's side square on: the closing speed along the normal is the compact's
+    // speed (it was written as the 40.2 km/h of the run until session 14, whose ABS build-up brakes the cars
+    // harder before the impact).
+    CHECK(c.closing_speed_mps == doctest::Approx(c.v_pre_mps[1].norm()).epsilon(0.01));
     CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(mass[1] / mass[0]).epsilon(1e-9));
     if (std::string(model) == "impulse") {
       // Pressed together: one contact from the impact until they are at rest (3 s), one collision.

@@ -173,17 +173,18 @@ TEST_CASE("a copy of State is a checkpoint: resumed with a fresh Scratch, two ve
 
 namespace {
 
-// One vehicle's recorder fed with ground velocities v(t) (world x, y; m/s) at dt 2 ms, the position integrated
-// from them and the heading turning at `yaw_rate`; returns the first standstill's time (stop_t_s, -1 for none).
-double first_standstill(const std::function<Vec3(double)>& v, double yaw_rate, double duration) {
+// One vehicle's recorder fed with ground velocities v(t) (world x, y; m/s) at dt (2 ms unless given), the position
+// integrated from them and the heading turning at `yaw_rate`; returns the first standstill's time (stop_t_s, -1
+// for none).
+double first_standstill(const std::function<Vec3(double)>& v, double yaw_rate, double duration, double dt = 0.002) {
   const Model m = test::preset_case("compact_car");
   State s;
   Scratch k;
   init_state(m, s, k);
+  s.vehicles[0].vehicle_out.velocity_world = v(0);
   VehicleResults out;
   VehicleRecorder rec(m, 0, s.vehicles[0], out);
   VehicleSimState st = s.vehicles[0];
-  const double dt = 0.002;
   double t = 0;
   for (long i = 1; i <= std::lround(duration / dt); ++i) {
     t = i * dt;
@@ -219,6 +220,23 @@ TEST_CASE("the first standstill: the ground velocity turning round, not the head
                                        -3.0, 3.0);
     CHECK(t0 > 1.5 + 0.1 * std::log(0.3 / 0.02) - 0.003);
     CHECK(t0 < 1.5 + 0.1 * std::log(0.3 / 0.02) + 0.003);
+  }
+  SUBCASE("a velocity that sweeps past zero at 0.021 m/s has not stood still, whatever the step") {
+    // Found in session 14 (collision/offset_head_on_guardrail.json, the suv yawing slowly after the impact): the
+    // test was the velocity's sign turning round within a step, which a velocity sweeping past zero passes when it
+    // turns by more than 90 degrees in one step: here at 2 ms (0.025 to -0.05 m/s across 0.021 m/s), not at 1 or
+    // 0.5 ms. It then moves off and decays to rest, below 0.02 m/s at 1.5 + 0.1 ln(0.3 / 0.02) s.
+    auto sweep = [](double t) {
+      return t < 1.5 ? Vec3(0.021, 0.05 * std::clamp(-(t - 1.0003) / 0.0006, -1.0, 1.0), 0)
+                     : Vec3(0.3 * std::exp(-(t - 1.5) / 0.1), 0, 0);
+    };
+    const double settled = 1.5 + 0.1 * std::log(0.3 / 0.02);
+    for (double dt : {0.002, 0.001, 0.0005}) {
+      CAPTURE(dt);
+      const double t0 = first_standstill(sweep, 0, 3.0, dt);
+      CHECK(t0 > settled - 0.003);
+      CHECK(t0 < settled + 0.003);
+    }
   }
   SUBCASE("rocking at up to 0.6 m/s within 4 cm after it is not moving off; 0.3 m away is") {
     // Stopped at 1 s (speed falls through 0.02 m/s), then rocks: 0.6 m/s peak, amplitude 0.6 / (2 pi 2.4) = 4 cm.

@@ -10,8 +10,6 @@ constexpr double kLockMinSpeed_mps = 1.0;
 // At rest: CG speed below this for kRestHold_s (pitch rebound after a stop must not count as rest).
 constexpr double kRestSpeed_mps = 0.02;
 constexpr double kRestHold_s = 0.3;
-// A slow car's velocity turning round counts as a standstill only below this speed.
-constexpr double kMovingOffSpeed_mps = 0.5;
 // After a standstill, this far from it is moving off again. Rocking on the tyres and springs stays within a few
 // centimetres (a car jostled sideways after a collision swings up to 0.1 m at up to 0.53 m/s, which a speed test
 // took for moving off at some steps and not at others).
@@ -73,6 +71,7 @@ VehicleRecorder::VehicleRecorder(const Model& m, int vehicle, const VehicleSimSt
   out_.samples.reserve(static_cast<size_t>(total_steps / steps_per_output + 2));
   out_.samples.push_back(make_sample(start, 0.0));
   pos_before_ = start.vehicle_out.position, yaw_before_ = start.vehicle_out.yaw_rad;
+  velocity_before_ = start.vehicle_out.velocity_world;
 }
 
 void VehicleRecorder::add_event(const VehicleSimState& s, double t, EventKind kind, int index) {
@@ -153,13 +152,18 @@ void VehicleRecorder::observe(const VehicleSimState& s, double t_before, double 
 void VehicleRecorder::observe_rest(const VehicleSimState& s, double t) {
   const double speed = s.vehicle_out.speed_mps;
   const Vec3& velocity = s.vehicle_out.velocity_world;
-  // A slow car whose ground velocity turns round within a step has stood still in between, even when no step landed
-  // below kRestSpeed_mps (a braked car's speed falls through it by up to 0.02 m/s a step). The whole horizontal
-  // velocity, not its part along the heading: a car pushed sideways whose heading turns past its path has not.
-  const bool turned_round = velocity.head<2>().dot(velocity_before_.head<2>()) < 0 && speed < kMovingOffSpeed_mps;
+  // A car whose ground velocity passes within kRestSpeed_mps of zero during a step has stood still, even when no
+  // step landed below it (a braked car's speed falls through it by up to 0.02 m/s a step): the velocity taken
+  // linear within the step, its closest approach to zero. The whole horizontal velocity, not its part along the
+  // heading: a car pushed sideways whose heading turns past its path has not stood still. Its sign turning round
+  // within a step was the test until session 14: for a velocity that sweeps past zero in two dimensions (a car
+  // yawing slowly after a collision) whether it turns by more than 90 degrees in one step depends on the step.
+  const Vec2 a = velocity_before_.head<2>(), ab = velocity.head<2>() - a;
+  const double along = ab.squaredNorm() > 0 ? std::clamp(-a.dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 1.0;
+  const bool passed_zero = (a + along * ab).norm() < kRestSpeed_mps;
   velocity_before_ = velocity;
   const Vec3& pos = s.vehicle_out.position;
-  if ((speed < kRestSpeed_mps || turned_round) && first_standstill_ < 0)
+  if ((speed < kRestSpeed_mps || passed_zero) && first_standstill_ < 0)
     first_standstill_ = t, standstill_path_ = out_.totals.path_length_m, standstill_pos_ = pos;
   if (speed < kRestSpeed_mps) {
     if (rest_since_ < 0) rest_since_ = t;
