@@ -267,15 +267,37 @@ TEST_CASE("impulse: two real vehicles, oblique off-centre: momentum conserved to
     CollisionParams cp;
     cp.restitution = e;
     cp.contact_friction = 0.6;
+    // Over a step the exchange is placed at first touch (the poses moved back by the time since, and on at the new
+    // speeds): the moves turn the point masses' arms, so the pair's momentum then holds to 1e-5 (measured 2.4e-6 to
+    // 6.7e-6 of it). The exchange itself, with no step time since the outlines met, conserves it to round-off.
+    {
+      Car a2 = a, b2 = b;
+      PairState st;
+      Collision rec;
+      const Momenta m0 = momenta(rigid_body(a2.m, a2.s), rigid_body(b2.m, b2.s));
+      CHECK_FALSE(collision_step(cp, a2.m, a2.s, b2.m, b2.s, 1.0, 5e-4, st, rec));
+      const Momenta m1 = momenta(rigid_body(a2.m, a2.s), rigid_body(b2.m, b2.s));
+      CHECK((m1.P - m0.P).norm() < 1e-5 * m0.P.norm());
+    }
     PairState st;
     const Momenta m0 = momenta(rigid_body(a.m, a.s), rigid_body(b.m, b.s));
     Collision rec;
-    CHECK_FALSE(collision_step(cp, a.m, a.s, b.m, b.s, 1.0, 5e-4, st, rec));
+    CHECK_FALSE(collision_step(cp, a.m, a.s, b.m, b.s, 1.0, 0.0, st, rec));
     REQUIRE(st.active);
     const Momenta m1 = momenta(rigid_body(a.m, a.s), rigid_body(b.m, b.s));
     CHECK((m1.P - m0.P).norm() < 1e-12 * m0.P.norm());
     CHECK((m1.L - m0.L).norm() < 1e-12 * (m0.L.norm() + m0.P.norm()));
     CHECK((m1.P - m0.P).norm() < 1e-9);
+    {
+      // The next step, the outlines still overlapped by the impact's 2 cm: the pressing contact's force (with e = 0
+      // the points stopped together, so the overlap's spring pushes) conserves momentum to round-off as well.
+      const Vec3 v0 = a.s.x.segment<3>(vs::kU);
+      CHECK_FALSE(collision_step(cp, a.m, a.s, b.m, b.s, 1.0 + 5e-4, 5e-4, st, rec));
+      const Momenta m2 = momenta(rigid_body(a.m, a.s), rigid_body(b.m, b.s));
+      CHECK((m2.P - m0.P).norm() < 1e-12 * m0.P.norm());
+      CHECK((m2.L - m0.L).norm() < 1e-12 * (m0.L.norm() + m0.P.norm()));
+      if (e == 0) CHECK((a.s.x.segment<3>(vs::kU) - v0).norm() > 1e-4);
+    }
     REQUIRE(collision_finish(cp, st, rec));
     CHECK(rec.delta_v_mps[0] / rec.delta_v_mps[1] == doctest::Approx(b.p.total_mass_kg() / a.p.total_mass_kg()).epsilon(1e-12));
     CHECK(rec.restitution == doctest::Approx(e).epsilon(1e-9).scale(1));
@@ -346,7 +368,7 @@ SoftRun soft_rear_end(double e, double dt, const RearEnd& set = {}) {
     REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
     REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
     if (!r.ended) {
-      r.ended = collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.rec);
+      if (collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.rec)) r.ended = true;
       // The striking car's CG speed set to the struck one's plus the re-contact's approach.
       if (r.ended && again) a.s.x[vs::kU] = b.s.x[vs::kU] + set.recontact_mps;
     } else {
@@ -796,6 +818,7 @@ namespace {
 struct OneImpact {
   Collision rec;
   bool ended = false;
+  std::array<Vec3, 2> pose{};                      // x, y, yaw of each car at the run's end
   double approach_mps = 0;                         // |u|, the contact points' relative speed at first contact
   double energy_before_J = 0, energy_after_J = 0;  // both cars' kinetic, potential and elastic energy
 };
@@ -806,7 +829,8 @@ double mechanical_energy(const Car& c, const VehicleEnv& env) {
   return out.energy_J;
 }
 
-OneImpact impact(Car a, Car b, const CollisionParams& cp, double dt) {
+// Until the record, or until `until_s` when given.
+OneImpact impact(Car a, Car b, const CollisionParams& cp, double dt, double until_s = 0) {
   Plane road;
   road.f = SurfaceFriction{0, 0, 0, 0, 0.17};
   for (Car* c : {&a, &b}) c->p.drag_area_m2 = 0, c->p.rolling_resistance = 0, c->m = compile_vehicle(c->p);
@@ -817,7 +841,7 @@ OneImpact impact(Car a, Car b, const CollisionParams& cp, double dt) {
   PairState st;
   OneImpact r;
   bool touched = false;
-  for (long k = 1; k <= std::lround(2.0 / dt) && !r.ended; ++k) {
+  for (long k = 1; k <= std::lround((until_s > 0 ? until_s : 2.0) / dt) && (until_s > 0 || !r.ended); ++k) {
     REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
     REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
     // Until the first contact: the energy and approach this step's contact would start from.
@@ -827,7 +851,7 @@ OneImpact impact(Car a, Car b, const CollisionParams& cp, double dt) {
       const ContourContact cc = contour_contact(a.p, a.s, b.p, b.s);
       approach = (point_velocity(a.s, cc.point) - point_velocity(b.s, cc.point)).norm();
     }
-    r.ended = collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.rec);
+    if (collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, r.rec)) r.ended = true;
     if (!touched && st.active) {
       touched = true;
       r.energy_before_J = before;
@@ -836,6 +860,10 @@ OneImpact impact(Car a, Car b, const CollisionParams& cp, double dt) {
   }
   if (!r.ended) r.ended = collision_finish(cp, st, r.rec);
   r.energy_after_J = mechanical_energy(a, env) + mechanical_energy(b, env);
+  for (int i = 0; i < 2; ++i) {
+    const StateVector& x = (i == 0 ? a : b).s.x;
+    r.pose[i] = Vec3(x[vs::kX], x[vs::kY], x[vs::kYaw]);
+  }
   return r;
 }
 
@@ -887,6 +915,168 @@ TEST_CASE("one collision: delta-V within (1 + e) of the approach, energy less th
         CHECK(c.energy_dissipated_J > 0);
         CHECK(slack >= -1e-6 * r.energy_before_J);
       }
+}
+
+// The impulse model places the impact at first touch, not at the end of the step in which the outlines first overlap
+// (up to a step late, by then overlapped by up to u_n dt): the time since, tau = depth / u_n, moves the poses back,
+// the exchange acts there at the point and normal extrapolated to zero depth, and the poses move on by tau at the new
+// speeds. The compact car's front into the side of the sedan 0.8 m ahead of its CG (e 0.4, contact friction 0.5), the
+// sedan at rest or driving past at 12 m/s (the points slide), first touch 5.37 ms after the start, between steps;
+// frictionless road, so that after the impact the bodies move freely; the cars' poses 0.25 s later at dt 1, 0.5,
+// 0.25 and 0.125 ms. Before, each halving moved the poses by 3.6, 0, 0.91 mm (at rest; 2.0, 0, 0.51 mm sliding: the
+// 0.5 and 0.25 ms runs both met the outlines at 5.5 ms), the yaw by up to 3.5e-3 rad and delta-V by up to 6.9e-3 m/s;
+// now by at most 0.034 mm, 5.5e-6 rad and 1.3e-6 m/s. On dry asphalt the tyres' forces over tau are not moved to the
+// new speeds and the changes stay of first order, 1.6 to 5 times smaller (at rest 0.98, 0.02, 0.24 mm against 3.5,
+// 0.02, 0.87; sliding 1.07, 0.03, 0.27 mm against 1.76, 0.03, 0.43, the yaw 6.2e-4 rad against 3.3e-3).
+TEST_CASE("impulse model: an impact's outcome does not depend on where in the step the outlines meet") {
+  const Plane road;
+  CollisionParams cp;
+  cp.restitution = 0.4;
+  cp.contact_friction = 0.5;
+  for (const double sedan_mps : {0.0, 12.0}) {
+    const Car a = car("mid_sedan", road, 0, 0, 0, sedan_mps);
+    const Car b = car("compact_car", road, 0.8, 0.9 + 1.8 + 0.0537, -90, 10);
+    std::vector<OneImpact> runs;
+    for (const double dt : {1e-3, 5e-4, 2.5e-4, 1.25e-4}) runs.push_back(impact(a, b, cp, dt, 0.25));
+    for (size_t k = 0; k + 1 < runs.size(); ++k) {
+      double p = 0, w = 0;
+      for (int i = 0; i < 2; ++i) {
+        p = std::max(p, (runs[k].pose[i].head<2>() - runs[k + 1].pose[i].head<2>()).norm());
+        w = std::max(w, std::abs(runs[k].pose[i].z() - runs[k + 1].pose[i].z()));
+      }
+      const double dv = std::abs(runs[k].rec.delta_v_mps[0] - runs[k + 1].rec.delta_v_mps[0]);
+      MESSAGE("sedan " << sedan_mps << " m/s, dt " << 1e-3 / (1 << k) << " s to half: poses " << p * 1e3 << " mm, yaw "
+                       << w << " rad, dv1 " << dv << " m/s (dv1 " << runs[k].rec.delta_v_mps[0] << " m/s, first touch "
+                       << runs[k].rec.t_s << " s)");
+      REQUIRE(runs[k].ended);
+      CHECK(runs[k].rec.t_s == doctest::Approx(5.37e-3).epsilon(1e-3));
+      CHECK(p < 1e-4);
+      CHECK(w < 2e-5);
+      CHECK(dv < 1e-5);
+    }
+  }
+}
+
+// After the impact the contact is a spring on the outlines' overlap with the critical damper of the points' normal
+// mass m_n = 1 / (n K n): a linear oscillator x'' + 2 w x' + w^2 x = 0 from x = 0, x' = v0 has x = v0 t exp(-w t), its
+// force m_n w v0 exp(-w t) (2 - w t) falls to zero at w t = 2, and the points part at v0 exp(-2) = 0.135 v0 (98 % of
+// the approach's energy dissipated): nearly plastic, with no restitution parameter. Two sedans in line on a
+// frictionless road, no contact friction, a contact in progress (its impact some time before), the striking car
+// approaching again at 0.3 m/s from 1 cm: with the cars' momentum velocities (the whole car's linear momentum over its
+// mass, which only the contact changes here) it leaves at 0.1349 of it (dt 0.25 ms; e^-2 = 0.1353).
+TEST_CASE("impulse model: a re-approach within the contact leaves at exp(-2) of its speed") {
+  Plane road;
+  road.f = SurfaceFriction{0, 0, 0, 0, 0.17};
+  CollisionParams cp;
+  cp.restitution = 0.1;
+  cp.contact_friction = 0;
+  Car a = car("mid_sedan", road, 0, 0, 0, 0.3), b = car("mid_sedan", road, 0, 0, 0, 0);
+  for (Car* c : {&a, &b}) c->p.drag_area_m2 = 0, c->p.rolling_resistance = 0, c->m = compile_vehicle(c->p);
+  // Both at the origin: the struck car moved ahead by the outline's length and 1 cm.
+  double lo = 0, hi = 0;
+  for (const Vec2& q : b.p.contour_m) lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+  b.s.x[vs::kX] += hi - lo + 0.01;
+  REQUIRE_FALSE(contour_contact(a.p, a.s, b.p, b.s).touching);
+  VehicleEnv env;
+  env.terrain = &road;
+  VehicleInputs in;
+  VehicleOutputs out;
+  PairState st;
+  st.active = true;  // within a contact: its impact came earlier
+  Collision rec;
+  const auto closing = [&] { return rigid_body(a.m, a.s).velocity_mps.x() - rigid_body(b.m, b.s).velocity_mps.x(); };
+  const double approach = closing(), dt = 2.5e-4;
+  bool touched = false, parted = false;
+  for (long k = 1; k <= std::lround(1.0 / dt) && !parted; ++k) {
+    REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
+    REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
+    CHECK_FALSE(collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, rec));
+    const bool now = contour_contact(a.p, a.s, b.p, b.s).touching;
+    parted = touched && !now;
+    touched = touched || now;
+  }
+  REQUIRE(parted);
+  CHECK(st.active);  // the same contact: no record
+  MESSAGE("approach " << approach << " m/s, leaving at " << -closing() << " m/s: " << -closing() / approach);
+  CHECK(-closing() / approach == doctest::Approx(std::exp(-2.0)).epsilon(0.02));
+}
+
+namespace {
+
+// One car's front corner sweeping along the other's side: the sedan at rest, the compact car coming from behind on
+// its left at 10 m/s turned 15 deg toward it, on dry asphalt, free rolling (test below).
+struct Sweep {
+  std::array<Vec3, 2> pose{}, yaw_rate{};  // at the end: x, y, yaw; the body's angular velocity
+  double first_touch_s = -1, touching_s = 0;
+  int records = 0;
+};
+
+Sweep sweep(const CollisionParams& cp, double dt, double until_s) {
+  const Plane road;
+  Car a = car("mid_sedan", road, 0, 0, 0, 0);
+  Car b = car("compact_car", road, -2.52, 2.21, -15, 10);
+  VehicleEnv env;
+  env.terrain = &road;
+  VehicleInputs in;
+  VehicleOutputs out;
+  PairState st;
+  Collision rec;
+  Sweep r;
+  for (long k = 1; k <= std::lround(until_s / dt); ++k) {
+    REQUIRE(vehicle_step(a.m, env, in, dt, 0.0, a.s, a.k, out) == StepStatus::ok);
+    REQUIRE(vehicle_step(b.m, env, in, dt, 0.0, b.s, b.k, out) == StepStatus::ok);
+    const bool was_active = st.active;
+    if (contour_contact(a.p, a.s, b.p, b.s).touching) r.touching_s += dt;
+    if (collision_step(cp, a.m, a.s, b.m, b.s, k * dt, dt, st, rec)) ++r.records;
+    if (!was_active && st.active && r.first_touch_s < 0) r.first_touch_s = st.t_start_s;
+  }
+  if (collision_finish(cp, st, rec)) ++r.records;
+  for (int i = 0; i < 2; ++i) {
+    const StateVector& x = (i == 0 ? a : b).s.x;
+    r.pose[i] = Vec3(x[vs::kX], x[vs::kY], x[vs::kYaw]);
+    r.yaw_rate[i] = x.segment<3>(vs::kU + 3);
+  }
+  return r;
+}
+
+}  // namespace
+
+// The compact car's front right corner strikes the sedan's left side at 15 deg (first touch 34 ms) and its tyres,
+// turned against its deflected path, press it on along the side: the corner sweeps along it for 0.22 s of the 0.3 s.
+// Against no reference but the step itself: a scheme consistent to first order changes the outcome per halving of dt
+// by half as much each time. The cars' poses and angular velocities 0.3 s after the start over dt 2, 1, 0.5, 0.25,
+// 0.125 ms: changed per halving by 0.318 / 0.178 / 0.083 / 0.042 mm and 6.4e-4 / 3.6e-4 / 1.6e-4 / 8.2e-5 rad/s
+// (ratios 0.56, 0.47, 0.50), one record, touching 0.22 s. Before (plastic exchanges at the step ends, a new impact
+// with restitution each time the outlines parted and met again): 17 / 26 / 37 / 57 records, touching 0.136 / 0.088 /
+// 0.059 / 0.035 s, the angular velocities changed by 3.8e-4 / 2.2e-3 / 1.1e-2 / 1.0e-2 rad/s: no convergence.
+TEST_CASE("impulse model: a contact sweeping along a side converges with the step") {
+  CollisionParams cp;
+  cp.restitution = 0.1;
+  cp.contact_friction = 0.5;
+  std::vector<Sweep> runs;
+  for (const double dt : {2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4}) runs.push_back(sweep(cp, dt, 0.3));
+  double p_last = 0, w_last = 0;
+  for (size_t k = 0; k + 1 < runs.size(); ++k) {
+    CHECK(runs[k].records == 1);
+    CHECK(runs[k].touching_s > 0.2);
+    CHECK(runs[k].first_touch_s == doctest::Approx(runs.back().first_touch_s).epsilon(1e-6));
+    double p = 0, w = 0;
+    for (int i = 0; i < 2; ++i) {
+      p = std::max(p, (runs[k].pose[i].head<2>() - runs[k + 1].pose[i].head<2>()).norm());
+      w = std::max(w, (runs[k].yaw_rate[i] - runs[k + 1].yaw_rate[i]).norm());
+    }
+    MESSAGE("dt " << 2e-3 / (1 << k) << " s to half: poses " << p * 1e3 << " mm, angular velocity " << w
+                  << " rad/s; first touch " << runs[k].first_touch_s << " s, touching " << runs[k].touching_s
+                  << " s, records " << runs[k].records << ", yaw rates " << runs[k].yaw_rate[0].z() << " / "
+                  << runs[k].yaw_rate[1].z() << " rad/s");
+    // First order: each halving changes the outcome by about half the previous change (0.6 allows the first
+    // halving's 0.56, before the asymptotic range).
+    if (k > 0) {
+      CHECK(p < 0.6 * p_last);
+      CHECK(w < 0.6 * w_last);
+    }
+    p_last = p, w_last = w;
+  }
 }
 
 namespace {
@@ -946,10 +1136,18 @@ TEST_CASE("junction case: two cars pressed together after a right-angle impact, 
                   << c.v_post_mps[0].norm() * 3.6 << ", " << c.v_pre_mps[1].norm() * 3.6 << " -> "
                   << c.v_post_mps[1].norm() * 3.6 << " km/h, translational energy " << before << " -> " << after
                   << " J, dissipated " << c.energy_dissipated_J << " J");
-    CHECK(c.closing_speed_mps * 3.6 == doctest::Approx(40.2).epsilon(0.01));
+    if (std::string(model) == "impulse") {
+      // The normal at first touch is the struck side's, along the sedan's path: the closing speed is the sedan's (the
+      // compact car's velocity lies along the side). The soft contact takes the first step's 11 mm overlap, whose
+      // normal is tilted by 0.6 deg and adds 1 % of the compact car's speed (the impulse model's before session 12).
+      CHECK(c.closing_speed_mps == doctest::Approx(c.v_pre_mps[0].norm()).epsilon(0.002));
+    } else {
+      CHECK(c.closing_speed_mps * 3.6 == doctest::Approx(40.2).epsilon(0.01));
+    }
     CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(mass[1] / mass[0]).epsilon(1e-9));
     if (std::string(model) == "impulse") {
-      // Pressed together: one contact from the impact until they are at rest (3 s), one collision.
+      // Pressed together: one contact from the impact to the end of the run (4 s; the cars at rest pressed by their
+      // tyres against the pressing contact's spring), one collision.
       CHECK(r.records.size() == 1);
       CHECK(r.ends_s[0] - c.t_s > 2.0);
       // The sliding impact at first contact: its friction adds less than its eccentricity takes (41.7 of 44.2 km/h).

@@ -51,8 +51,15 @@ Vec3 soft_force(const CollisionParams& params, const Overlap& o, const Vec3& u, 
 // crush), a new one starts with an impact; all of it is reset when a contact meets other zones.
 void end_cycle(PairState& st);
 // A soft contact arriving slower than this (0.7 km/h) is the tyres pressing the crushed parts together, not an impact:
-// its forces act, but it makes no record (as the impulse model's later exchanges in one overlap).
+// its forces act, but it makes no record (as the impulse model's pressing contact after its impact).
 constexpr double kImpactSpeed = 0.2;  // m/s
+// The impulse model's contact ends when the outlines have been apart this long: the impulse parts the rigid outlines
+// at once (at e u_n), while a real crash pulse lasts about 0.1 s (the soft contact's 80-130 ms); touches before then
+// are the same collision, pressed or swept together by the tyres (docs/collision.md).
+constexpr double kContactHold_s = 0.1;
+// The pressing contact's stiffness is the zones' crush stiffness per width (B, N/m^2, in series) over this much of the
+// face (docs/collision.md).
+constexpr double kPressWidth_m = 1.0;
 void start_cycle(PairState& st);
 void reset_crush(PairState& st);
 

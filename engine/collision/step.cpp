@@ -1,4 +1,5 @@
 // One world step of a pair of vehicles: contact, the model's exchange, the record when the contact ends.
+#include <algorithm>
 #include <cmath>
 
 #include "collision/internal.h"
@@ -34,6 +35,85 @@ void keep_plane(const VehicleState& s1, const VehicleState& s2, PairState& st, O
   measure_along(o, Vec2(std::cos(st.plane_rad + yaw), std::sin(st.plane_rad + yaw)));
 }
 
+// The body's generalised speeds: CG velocity and angular velocity, world.
+using BodySpeeds = Eigen::Matrix<double, 6, 1>;
+BodySpeeds body_speeds(const VehicleState& s) { return s.x.segment<6>(vs::kU); }
+
+// Moves the body's pose on by time `t` at the speeds `du` (CG, and the ZYX angles through their rates from the
+// angular velocity, as engine/vehicle integrates them).
+void move_pose(VehicleState& s, const BodySpeeds& du, double t) {
+  using namespace vs;
+  const double cy = std::cos(s.x[kYaw]), sy = std::sin(s.x[kYaw]);
+  const double roll_rate = (cy * du[3] + sy * du[4]) / std::cos(s.x[kPitch]);
+  s.x.segment<3>(kX) += t * du.head<3>();
+  s.x[kRoll] += t * roll_rate;
+  s.x[kPitch] += t * (-sy * du[3] + cy * du[4]);
+  s.x[kYaw] += t * (du[5] + roll_rate * std::sin(s.x[kPitch]));
+}
+
+// The contact at first touch, tau before the step's end: the outlines' point and normal move with the overlap's
+// depth (a rounded corner, a body pitching under braking), so they are extrapolated to zero depth from the
+// overlap at the step's end and the one of the poses moved back by tau / 2 (second order in tau).
+void first_touch(const VehicleModel& m1, const VehicleState& s1, const VehicleModel& m2, const VehicleState& s2,
+                 double tau, Vec3& point, Vec3& n) {
+  VehicleState b1 = s1, b2 = s2;
+  move_pose(b1, body_speeds(s1), -0.5 * tau);
+  move_pose(b2, body_speeds(s2), -0.5 * tau);
+  Overlap half;
+  overlap(m1.params, b1, m2.params, b2, half);
+  if (!half.contact.touching) return;
+  const Vec3 n_half(half.contact.normal.x(), half.contact.normal.y(), 0);
+  point = 2 * half.contact.point - point;
+  n = (2 * n_half - n).normalized();
+}
+
+// The impact: the impulse exchange with restitution at first touch, within the step (docs/collision.md).
+void impact(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
+            VehicleState& s2, double t_s, double dt_s, const ContourContact& c, bool fresh, PairState& st) {
+  Vec3 point = c.point, n(c.normal.x(), c.normal.y(), 0);
+  // The outlines first touched tau before the step's end: the overlap grew to its depth at the points' approach speed.
+  const double un = n.dot(point_velocity(s1, point) - point_velocity(s2, point));
+  const double tau = fresh && un > 0 ? std::min(c.depth_m / un, dt_s) : 0.0;
+  if (tau > 0) first_touch(m1, s1, m2, s2, tau, point, n);
+  // So the poses move back by tau, the bodies exchange the impulse there, and move on by tau at their new speeds.
+  if (tau > 0) move_pose(s1, body_speeds(s1), -tau), move_pose(s2, body_speeds(s2), -tau);
+  const Vec3 u = point_velocity(s1, point) - point_velocity(s2, point);
+  const Mat3 K = point_compliance(m1, s1, point) + point_compliance(m2, s2, point);
+  const ImpulseExchange ex = impulse_exchange(K, u, n, params.restitution, params.contact_friction);
+  if (ex.happened) {
+    begin_contact(st, t_s - tau, rigid_body(m1, s1), rigid_body(m2, s2), n, ex.closing_speed_mps);
+    const double energy = exchange(m1, s1, m2, s2, point, ex.impulse, u, K);
+    add_to_contact(st, point, n, ex.impulse, energy, ex.separating_speed_mps);
+  }
+  if (tau > 0) move_pose(s1, body_speeds(s1), tau), move_pose(s2, body_speeds(s2), tau);
+}
+
+// After the impact, while the contact lasts, the crushed faces are pressed or swept together by the tyres and the
+// turning bodies: a force, not a pulse. A spring on the outlines' overlap (the zones' crush stiffness in series over
+// kPressWidth_m of the face) with the critical damper of the pair's normal mass, so it only pushes, stops an approach
+// without a bounce (restitution only at the impact) and dissipates; Coulomb friction mu_c F along the points' slip, at
+// most the impulse that stops it. Applied after the vehicles' step as impulses F dt (first order in dt, as the soft
+// contact): equal and opposite at one point, so the pair's momentum is conserved exactly.
+void press(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
+           VehicleState& s2, double dt_s, const ContourContact& c) {
+  using namespace vs;
+  const Vec3 n(c.normal.x(), c.normal.y(), 0);
+  const Vec3 u = point_velocity(s1, c.point) - point_velocity(s2, c.point);
+  const Mat3 K = point_compliance(m1, s1, c.point) + point_compliance(m2, s2, c.point);
+  const double B1 = params.crush[0].zone(zone_of(n, s1.x[kYaw])).B_N_per_m2;
+  const double B2 = params.crush[1].zone(zone_of(-n, s2.x[kYaw])).B_N_per_m2;
+  const double k = B1 * B2 / (B1 + B2) * kPressWidth_m, mass_n = 1.0 / n.dot(K * n), un = u.dot(n);
+  const double F = std::max(0.0, k * c.depth_m + 2 * std::sqrt(k * mass_n) * un);
+  if (!(F > 0)) return;
+  Vec3 J = F * dt_s * n;
+  const Vec3 ut = u - un * n;
+  if (ut.norm() > 0) {
+    const Vec3 s = ut.normalized();
+    J += std::min(params.contact_friction * F * dt_s, ut.norm() / s.dot(K * s)) * s;
+  }
+  exchange(m1, s1, m2, s2, c.point, J, u, K);
+}
+
 }  // namespace
 
 bool collision_step(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1,
@@ -43,6 +123,11 @@ bool collision_step(const CollisionParams& params, const VehicleModel& m1, Vehic
   overlap(m1.params, s1, m2.params, s2, o);
   const ContourContact& c = o.contact;
   if (!c.touching) {
+    if (params.model == CollisionModel::impulse) {
+      if (st.touching) st.apart_s = t_s;
+      st.touching = false;
+      if (st.active && t_s - st.apart_s < kContactHold_s) return false;
+    }
     const bool ended = st.active;
     if (ended) finish_contact(params, st, out);
     st.active = false;
@@ -52,24 +137,22 @@ bool collision_step(const CollisionParams& params, const VehicleModel& m1, Vehic
     st.last_depth_m = st.last_force_N = 0;
     return ended;
   }
-  if (params.model == CollisionModel::soft) keep_plane(s1, s2, st, o);
+  if (params.model == CollisionModel::impulse) {
+    // The contact's first exchange is the impact; while it lasts (the outlines overlapped, or touching again within
+    // kContactHold_s of parting) the faces press (docs/collision.md). That is not the collision: its record is the
+    // impact's, as the tyre forces of a lasting contact are left out of it.
+    const bool fresh = !st.touching;
+    st.touching = true;
+    if (st.active)
+      press(params, m1, s1, m2, s2, dt_s, c);
+    else
+      impact(params, m1, s1, m2, s2, t_s, dt_s, c, fresh, st);
+    return false;
+  }
+  keep_plane(s1, s2, st, o);
   const Vec3 n(c.normal.x(), c.normal.y(), 0);
   const Vec3 u = point_velocity(s1, c.point) - point_velocity(s2, c.point);
   const Mat3 K = point_compliance(m1, s1, c.point) + point_compliance(m2, s2, c.point);
-  if (params.model == CollisionModel::impulse) {
-    // The overlap's first exchange is the impact: compression and restitution at first contact. While the outlines
-    // stay overlapped, later exchanges only stop the points' approach (no restitution): the tyres pressing the cars
-    // together, or the point moving over the overlap as the bodies turn (docs/collision.md). They act, but they are
-    // not the collision: its record is the impact's, as the tyre forces of a lasting contact are left out of it.
-    const bool first = !st.active;
-    const ImpulseExchange ex =
-        impulse_exchange(K, u, n, first ? params.restitution : 0.0, params.contact_friction);
-    if (!ex.happened) return false;
-    if (first) begin_contact(st, t_s, rigid_body(m1, s1), rigid_body(m2, s2), n, ex.closing_speed_mps);
-    exchange(m1, s1, m2, s2, c.point, ex.impulse, u, K);
-    if (first) add_to_contact(st, c.point, n, ex.impulse, ex.energy_dissipated_J, ex.separating_speed_mps);
-    return false;
-  }
   using namespace vs;
   const std::array<Vec3, 2> pose = {Vec3(s1.x[kX], s1.x[kY], s1.x[kYaw]), Vec3(s2.x[kX], s2.x[kY], s2.x[kYaw])};
   const Vec3 F = soft_force(params, o, u, pose, st);

@@ -138,6 +138,10 @@ struct PairState {
   std::array<int, 2> vehicles{0, 1};  // set by the world; copied into each Collision
   // The contact in progress (both models): what its record needs.
   bool active = false;
+  // Impulse model: whether the outlines overlapped at the last step, and since when they are apart (a contact ends
+  // kContactHold_s after they part).
+  bool touching = false;
+  double apart_s = 0;
   double t_start_s = 0, closing_speed_mps = 0, separating_speed_mps = 0, energy_dissipated_J = 0, weight = 0;
   std::array<RigidBody, 2> pre{};
   std::array<CrushZoneId, 2> zone{};
