@@ -919,13 +919,14 @@ TEST_CASE("one collision: delta-V within (1 + e) of the approach, energy less th
 
 // The impulse model places the impact at first touch, not at the end of the step in which the outlines first overlap
 // (up to a step late, by then overlapped by up to u_n dt): the time since, tau = depth / u_n, moves the poses back,
-// the exchange acts there at the point and normal extrapolated to zero depth, and the poses move on by tau at the new
-// speeds. The compact car's front into the side of the sedan 0.8 m ahead of its CG (e 0.4, contact friction 0.5), the
+// the exchange acts there at the outlines' point and normal at 2 cm of approach (kImpactDepth_m), and the poses move
+// on by tau at the new speeds. The compact car's front into the side of the sedan 0.8 m ahead of its CG (e 0.4, contact friction 0.5), the
 // sedan at rest or driving past at 12 m/s (the points slide), first touch 5.37 ms after the start, between steps;
 // frictionless road, so that after the impact the bodies move freely; the cars' poses 0.25 s later at dt 1, 0.5,
 // 0.25 and 0.125 ms. Before, each halving moved the poses by 3.6, 0, 0.91 mm (at rest; 2.0, 0, 0.51 mm sliding: the
 // 0.5 and 0.25 ms runs both met the outlines at 5.5 ms), the yaw by up to 3.5e-3 rad and delta-V by up to 6.9e-3 m/s;
-// now by at most 0.034 mm, 5.5e-6 rad and 1.3e-6 m/s. On dry asphalt the tyres' forces over tau are not moved to the
+// now by at most 0.034 mm, 4.4e-6 rad and 3e-14 m/s (branch coll12's zero-depth extrapolation: 0.034 mm, 5.5e-6 rad,
+// 1.3e-6 m/s). On dry asphalt the tyres' forces over tau are not moved to the
 // new speeds and the changes stay of first order, 1.6 to 5 times smaller (at rest 0.98, 0.02, 0.24 mm against 3.5,
 // 0.02, 0.87; sliding 1.07, 0.03, 0.27 mm against 1.76, 0.03, 0.43, the yaw 6.2e-4 rad against 3.3e-3).
 TEST_CASE("impulse model: an impact's outcome does not depend on where in the step the outlines meet") {
@@ -1045,8 +1046,8 @@ Sweep sweep(const CollisionParams& cp, double dt, double until_s) {
 // turned against its deflected path, press it on along the side: the corner sweeps along it for 0.22 s of the 0.3 s.
 // Against no reference but the step itself: a scheme consistent to first order changes the outcome per halving of dt
 // by half as much each time. The cars' poses and angular velocities 0.3 s after the start over dt 2, 1, 0.5, 0.25,
-// 0.125 ms: changed per halving by 0.318 / 0.178 / 0.083 / 0.042 mm and 6.4e-4 / 3.6e-4 / 1.6e-4 / 8.2e-5 rad/s
-// (ratios 0.56, 0.47, 0.50), one record, touching 0.22 s. Before (plastic exchanges at the step ends, a new impact
+// 0.125 ms: changed per halving by 0.344 / 0.155 / 0.088 / 0.039 mm and 7.2e-4 / 3.2e-4 / 1.8e-4 / 8.0e-5 rad/s
+// (ratios 0.45, 0.57, 0.44), one record, touching 0.22 s. Before (plastic exchanges at the step ends, a new impact
 // with restitution each time the outlines parted and met again): 17 / 26 / 37 / 57 records, touching 0.136 / 0.088 /
 // 0.059 / 0.035 s, the angular velocities changed by 3.8e-4 / 2.2e-3 / 1.1e-2 / 1.0e-2 rad/s: no convergence.
 TEST_CASE("impulse model: a contact sweeping along a side converges with the step") {
@@ -1069,8 +1070,8 @@ TEST_CASE("impulse model: a contact sweeping along a side converges with the ste
                   << " rad/s; first touch " << runs[k].first_touch_s << " s, touching " << runs[k].touching_s
                   << " s, records " << runs[k].records << ", yaw rates " << runs[k].yaw_rate[0].z() << " / "
                   << runs[k].yaw_rate[1].z() << " rad/s");
-    // First order: each halving changes the outcome by about half the previous change (0.6 allows the first
-    // halving's 0.56, before the asymptotic range).
+    // First order: each halving changes the outcome by about half the previous change (0.6 allows the measured
+    // 0.57, the step's higher-order terms).
     if (k > 0) {
       CHECK(p < 0.6 * p_last);
       CHECK(w < 0.6 * w_last);
@@ -1136,14 +1137,10 @@ TEST_CASE("junction case: two cars pressed together after a right-angle impact, 
                   << c.v_post_mps[0].norm() * 3.6 << ", " << c.v_pre_mps[1].norm() * 3.6 << " -> "
                   << c.v_post_mps[1].norm() * 3.6 << " km/h, translational energy " << before << " -> " << after
                   << " J, dissipated " << c.energy_dissipated_J << " J");
-    if (std::string(model) == "impulse") {
-      // The normal at first touch is the struck side's, along the sedan's path: the closing speed is the sedan's (the
-      // compact car's velocity lies along the side). The soft contact takes the first step's 11 mm overlap, whose
-      // normal is tilted by 0.6 deg and adds 1 % of the compact car's speed (the impulse model's before session 12).
-      CHECK(c.closing_speed_mps == doctest::Approx(c.v_pre_mps[0].norm()).epsilon(0.002));
-    } else {
-      CHECK(c.closing_speed_mps * 3.6 == doctest::Approx(40.2).epsilon(0.01));
-    }
+    // The impulse model's normal is the outlines' at 2 cm of mutual approach, the soft contact's the first step's
+    // overlap (1.1 cm at 2 ms): both tilted about 0.6-1 deg from the struck side's normal by the outlines' corners,
+    // adding 1 % of the compact car's speed to the sedan's 39.5 km/h.
+    CHECK(c.closing_speed_mps * 3.6 == doctest::Approx(40.2).epsilon(0.01));
     CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(mass[1] / mass[0]).epsilon(1e-9));
     if (std::string(model) == "impulse") {
       // Pressed together: one contact from the impact to the end of the run (4 s; the cars at rest pressed by their

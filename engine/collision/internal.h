@@ -60,6 +60,8 @@ constexpr double kContactHold_s = 0.1;
 // The pressing contact's stiffness is the zones' crush stiffness per width (B, N/m^2, in series) over this much of the
 // face (docs/collision.md).
 constexpr double kPressWidth_m = 1.0;
+// The impulse model takes its impact's point and normal where the outlines overlap by this much (step.cpp).
+constexpr double kImpactDepth_m = 0.02;
 void start_cycle(PairState& st);
 void reset_crush(PairState& st);
 

@@ -51,20 +51,20 @@ void move_pose(VehicleState& s, const BodySpeeds& du, double t) {
   s.x[kYaw] += t * (du[5] + roll_rate * std::sin(s.x[kPitch]));
 }
 
-// The contact at first touch, tau before the step's end: the outlines' point and normal move with the overlap's
-// depth (a rounded corner, a body pitching under braking), so they are extrapolated to zero depth from the
-// overlap at the step's end and the one of the poses moved back by tau / 2 (second order in tau).
-void first_touch(const VehicleModel& m1, const VehicleState& s1, const VehicleModel& m2, const VehicleState& s2,
-                 double tau, Vec3& point, Vec3& n) {
+// The impact's point and normal: the outlines' at kImpactDepth_m of mutual approach, their poses moved on from the
+// step's end by `dt` (back when negative) at their speeds. At a smaller depth the overlap is a sliver at one corner
+// of the polygonal outlines, and its centroid and normal jump with the depth the step happens to give (in the
+// shipped offset head-on by 7 cm and 6 deg between 4 mm and 2 cm); at a fixed depth they do not depend on the step.
+void impact_geometry(const VehicleModel& m1, const VehicleState& s1, const VehicleModel& m2, const VehicleState& s2,
+                     double dt, Vec3& point, Vec3& n) {
   VehicleState b1 = s1, b2 = s2;
-  move_pose(b1, body_speeds(s1), -0.5 * tau);
-  move_pose(b2, body_speeds(s2), -0.5 * tau);
-  Overlap half;
-  overlap(m1.params, b1, m2.params, b2, half);
-  if (!half.contact.touching) return;
-  const Vec3 n_half(half.contact.normal.x(), half.contact.normal.y(), 0);
-  point = 2 * half.contact.point - point;
-  n = (2 * n_half - n).normalized();
+  move_pose(b1, body_speeds(s1), dt);
+  move_pose(b2, body_speeds(s2), dt);
+  Overlap o;
+  overlap(m1.params, b1, m2.params, b2, o);
+  if (!o.contact.touching) return;
+  point = o.contact.point;
+  n = Vec3(o.contact.normal.x(), o.contact.normal.y(), 0);
 }
 
 // The impact: the impulse exchange with restitution at first touch, within the step (docs/collision.md).
@@ -74,7 +74,8 @@ void impact(const CollisionParams& params, const VehicleModel& m1, VehicleState&
   // The outlines first touched tau before the step's end: the overlap grew to its depth at the points' approach speed.
   const double un = n.dot(point_velocity(s1, point) - point_velocity(s2, point));
   const double tau = fresh && un > 0 ? std::min(c.depth_m / un, dt_s) : 0.0;
-  if (tau > 0) first_touch(m1, s1, m2, s2, tau, point, n);
+  // Its geometry at kImpactDepth_m of approach, or as far as the points approach within a crash pulse's time.
+  if (tau > 0) impact_geometry(m1, s1, m2, s2, std::min(kImpactDepth_m / un, kContactHold_s) - tau, point, n);
   // So the poses move back by tau, the bodies exchange the impulse there, and move on by tau at their new speeds.
   if (tau > 0) move_pose(s1, body_speeds(s1), -tau), move_pose(s2, body_speeds(s2), -tau);
   const Vec3 u = point_velocity(s1, point) - point_velocity(s2, point);
