@@ -451,12 +451,14 @@ write("collision/offset_head_on_guardrail.json", collision_case(
 
 # ---- Reconstruction of a collision (docs/reconstruction.md): the junction above, both speeds unknown ----
 # Made cheap to search: 2 ms steps, a 1 m mesh, lumped brake lines; both drivers brake from about the impact.
-# Evidence from a run at 50 and 40 km/h (session 13's model: rest of the sedan at (38.99, -2.14) heading -29.7
-# degrees, of the compact at (32.80, -2.20) heading 40.8 degrees, impact point (31.10, -2.65) at 1.53 s, the
-# compact's speed 1 s before it 39.7 km/h), rounded and moved within the tolerances by the offsets first used
-# (sedan +0.37 / -0.2 m, +3 deg; compact -0.34 / +0.41 m, +2.6 deg; impact +0.2 / -0.06 m; speed +0.8 km/h).
-# Until session 13 it was an earlier model's run (sedan at (40.53, -1.50), -23.0 deg; compact at
-# (33.34, -1.81), 21.4 deg), which later models no longer reproduced within the tolerances.
+# Evidence from a run at 50 and 40 km/h (session 14's model, with the presets' anti-dive and the impulse model's
+# pressing contact: rest of the sedan at (38.60, -1.77) heading -23.7 degrees, of the compact at (32.89, -2.14)
+# heading 38.4 degrees, impact point (31.10, -2.64) at 1.53 s, the compact's speed 1 s before it 39.7 km/h), rounded
+# and moved within the tolerances by the offsets first used (sedan +0.37 / -0.2 m, +3 deg; compact -0.34 / +0.41 m,
+# +2.6 deg; impact +0.2 / -0.06 m; speed +0.8 km/h). Session 13's model had the sedan at (38.99, -2.14), -29.7 deg
+# and the compact at (32.80, -2.20), 40.8 deg; until session 13 it was an earlier model's run (sedan at
+# (40.53, -1.50), -23.0 deg; compact at (33.34, -1.81), 21.4 deg): each model's own run, as later models no longer
+# reproduce an earlier one's within the tolerances.
 recon_junction = [vehicle("sedan", "mid_sedan", 10.0, -1.75, 0, 45, brake_at(1.3)),
                   vehicle("compact", "compact_car", 31.1, -21.1, 90, 45, brake_at(1.3))]
 for v in recon_junction:
@@ -470,10 +472,10 @@ c = collision_case(
     road__off_road={"surface": "dry_asphalt"})
 c["simulation"]["output_hz"] = 50
 c["evidence"] = [
-    {"kind": "rest", "vehicle": "sedan", "label": "sedan at rest (survey)", "x_m": 39.4, "y_m": -2.3,
-     "heading_deg": -27, "tolerance_m": 1.0, "tolerance_deg": 10},
-    {"kind": "rest", "vehicle": "compact", "label": "compact at rest (survey)", "x_m": 32.5, "y_m": -1.8,
-     "heading_deg": 43, "tolerance_m": 1.0, "tolerance_deg": 10},
+    {"kind": "rest", "vehicle": "sedan", "label": "sedan at rest (survey)", "x_m": 39.0, "y_m": -2.0,
+     "heading_deg": -21, "tolerance_m": 1.0, "tolerance_deg": 10},
+    {"kind": "rest", "vehicle": "compact", "label": "compact at rest (survey)", "x_m": 32.5, "y_m": -1.7,
+     "heading_deg": 41, "tolerance_m": 1.0, "tolerance_deg": 10},
     {"kind": "impact", "vehicle": "sedan", "other_vehicle": "compact", "label": "debris field centre",
      "x_m": 31.3, "y_m": -2.7, "tolerance_m": 0.5},
     {"kind": "speed", "vehicle": "compact", "label": "compact EDR pre-crash speed", "event": "impact", "t_s": -1.0,
