@@ -280,23 +280,22 @@ TEST_CASE("check-step: converged exits 0, a scattering case exits 4 with a third
   CHECK(ch["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s0 - s1) / s1));
   CHECK(ch["stop_distance_pct"].get<double>() < 0.5);
   CHECK(ch["converged"] == true);
-  // The right-angle junction collision at its 1 ms: the compact car's ABS stop after the impact scatters with the
-  // step (its stop 0.91 % at dt / 2, 1.8 % more at dt / 4; docs/collision.md, known limits).
-  auto c = read_json(source_path("cases/collision/junction_right_angle.json"));
+  // The two-speed junction collision at 2 ms (shipped at 1 ms): not converged there, converged at 1 ms (the sedan's
+  // stop 1.1 % from 2 to 1 ms, 0.06 % from 1 to 0.5 ms; docs/collision.md). The scattering verdict is test_world's.
+  auto c = read_json(source_path("cases/reconstruction/junction_two_speeds.json"));
   c["simulation"]["output_hz"] = 100;
-  c["road"]["import"]["file"] = source_path("cases/collision/junction_crossing.obj");
+  c["simulation"]["dt_s"] = 0.002;
   write_text(dir + "/coarse.json", c.dump(2));
   const auto coarse = run_crashsim("check-step " + dir + "/coarse.json -o " + dir + "/coarse");
   CAPTURE(coarse.out);
   CHECK(coarse.exit_code == 4);
-  CHECK(coarse.out.find("NOT converged at dt_s = 0.001 s, and it scatters") != std::string::npos);
-  CHECK(coarse.out.find("judge its spread with crashsim uncertainty") != std::string::npos);
+  CHECK(coarse.out.find("NOT converged at dt_s = 0.002 s, converged at 0.001 s") != std::string::npos);
   CHECK(coarse.out.find("dt / 4") != std::string::npos);
   const auto sc = read_json(dir + "/coarse/step-check.json");
-  CHECK(sc["verdict"] == "scatters");
+  CHECK(sc["verdict"] == "converged_at_half_step");
   CHECK(sc["converged"] == false);
   REQUIRE(sc["runs"].size() == 3);
-  CHECK(sc["runs"][2]["dt_s"] == 0.00025);
+  CHECK(sc["runs"][2]["dt_s"] == 0.0005);
   REQUIRE(sc["finer_changes"].size() == 2);
   // The finer changes are dt / 2 against dt / 4.
   const auto &f1 = sc["runs"][1]["vehicles"][1], &f2 = sc["runs"][2]["vehicles"][1];

@@ -1138,9 +1138,11 @@ TEST_CASE("junction case: two cars pressed together after a right-angle impact, 
                   << c.v_post_mps[1].norm() * 3.6 << " km/h, translational energy " << before << " -> " << after
                   << " J, dissipated " << c.energy_dissipated_J << " J");
     // The impulse model's normal is the outlines' at 2 cm of mutual approach, the soft contact's the first step's
-    // overlap (1.1 cm at 2 ms): both tilted about 0.6-1 deg from the struck side's normal by the outlines' corners,
-    // adding 1 % of the compact car's speed to the sedan's 39.5 km/h.
-    CHECK(c.closing_speed_mps * 3.6 == doctest::Approx(40.2).epsilon(0.01));
+    // overlap: both tilted up to about 1 deg from the sedan's heading by the outlines' corners, which adds up to
+    // sin(1 deg) of the compact car's speed to the sedan's (40.18 and 39.79 km/h on 39.52 at the case's 1 ms).
+    const double tilt = 1.5 * kPi / 180;
+    CHECK(c.closing_speed_mps > c.v_pre_mps[0].norm() * std::cos(tilt));
+    CHECK(c.closing_speed_mps < c.v_pre_mps[0].norm() + c.v_pre_mps[1].norm() * std::sin(tilt));
     CHECK(c.delta_v_mps[0] / c.delta_v_mps[1] == doctest::Approx(mass[1] / mass[0]).epsilon(1e-9));
     if (std::string(model) == "impulse") {
       // Pressed together: one contact from the impact to the end of the run (4 s; the cars at rest pressed by their

@@ -248,6 +248,44 @@ TEST_CASE("the first standstill: the ground velocity turning round, not the head
   }
 }
 
+// An impulse impact within the step: the world steps both vehicles again to the instant of first touch and on from
+// there (sim.cpp impact_within_step), so their wheels' spin and treads leave the impact when the bodies do. Moving
+// only the poses back and forth by the time since first touch (engine/collision, the fallback) gave the wheels the
+// impact up to a step late: in the right-angle junction the compact car's front wheels, spinning 30 % faster than
+// the road after the impulse and pulled back within about 5 ms, had a slip of -0.068 / -0.023 at 1 / 0.5 ms 6 ms
+// after the impact, and its ABS decided on that.
+TEST_CASE("an impact within the step: every state of both vehicles leaves it at the same time, whatever the step") {
+  auto j = test::read_json(test::source_path("cases/collision/junction_right_angle.json"));
+  j["simulation"]["duration_s"] = 1.6;
+  j["simulation"]["output_hz"] = 1000;
+  j["road"]["import"]["file"] = test::source_path("cases/collision/junction_crossing.obj");
+  std::vector<double> slip;
+  for (double dt : {1e-3, 5e-4, 2.5e-4}) {
+    j["simulation"]["dt_s"] = dt;
+    const Results r = simulate(load_case_text(j.dump(), "junction.json", test::case_options()));
+    REQUIRE(r.collisions.size() == 1);
+    REQUIRE(r.collisions[0].t_s == doctest::Approx(1.5305).epsilon(2e-4));
+    for (const Sample& x : r.vehicles[1].samples)
+      if (std::abs(x.t_s - 1.536) < 1e-9) slip.push_back(x.w[kFL].slip);
+  }
+  REQUIRE(slip.size() == 3);
+  MESSAGE("compact's front-left slip 6 ms after the impact at 1, 0.5, 0.25 ms: " << slip[0] << ", " << slip[1] << ", " << slip[2]);
+  CHECK(std::abs(slip[0] - slip[1]) < 0.01);
+  CHECK(std::abs(slip[1] - slip[2]) < 0.6 * std::abs(slip[0] - slip[1]));
+}
+
+// An ABS stop's valve decisions fall a control tick apart from one step to the next where its signals lie near the
+// thresholds, so its stop moves by about 0.1-0.3 % with no trend as the step halves (test_full_vehicle "ABS stop
+// from 100 km/h converges in the step"): at a 0.05 % tolerance Fig 15a is not converged at its 2 ms, and its stop,
+// which moves 0.03 % from 2 to 1 ms, moves 0.11 % from 1 to 0.5 ms: it scatters.
+TEST_CASE("check-step's verdict: threshold decisions scatter with the step") {
+  const Model m = load_case(test::source_path("cases/paper/fig15a_abs_dry.json"), test::case_options());
+  const StepCheck c = check_step(m, 0.0005);
+  REQUIRE(c.finest);
+  MESSAGE("stop changes " << c.vehicles[0].stop_change.value_or(-1) << ", then " << c.finer_vehicles[0].stop_change.value_or(-1));
+  CHECK(c.verdict == StepVerdict::scatters);
+}
+
 // The verdict's third run (dt / 4): the paper's 40 km/h bump at a 4 ms step moves its final position by 0.42 % when
 // halved and by 0.012 % when halved again, a discretisation error; at a 0.1 % tolerance it is converged at the
 // half step, at 0.01 % converging (the second change under 0.6 of the first).

@@ -384,6 +384,7 @@ def collision_case(name, description, vehicles, model, duration_s, dt_s, **chang
 # Right-angle junction: the sedan crosses eastbound at 50 km/h; the compact car, northbound on the side street at
 # 40 km/h, brakes too late and strikes the sedan's right side just ahead of its CG about 1.5 s in. The crossing is an
 # explicit mesh (the road generator makes one carriageway): written here beside the case, imported through assimp.
+# At 0.5 ms steps: check-step converges there (at 1 ms the sedan's final position moved 0.8 %, session 14).
 JUNCTION_MAIN_Y = (-3.5, 3.5)    # the main road's edges (m), along x
 JUNCTION_SIDE_X = (26.0, 33.0)   # the side street's edges (m), along y; the compact drives its right lane
 
@@ -422,7 +423,7 @@ write("collision/junction_right_angle.json", collision_case(
     "A sedan crosses eastbound at 50 km/h; a compact car from the side street (northbound, 40 km/h) brakes too late "
     "and strikes the sedan's right side at about 1.5 s. Impulse model. The crossroads (7 m carriageways, grass "
     "verges) is the mesh junction_crossing.obj beside the case.",
-    junction, "impulse", 5.0, 0.001,
+    junction, "impulse", 5.0, 0.0005,
     road={"generator": "import", "surface": "dry_asphalt",
           "import": {"file": "junction_crossing.obj", "materials": {"carriageway": "dry_asphalt", "verge": "grass"}}}))
 
@@ -450,10 +451,12 @@ write("collision/offset_head_on_guardrail.json", collision_case(
     head_on, "impulse", 6.0, 0.001, road__length_m=120, guardrails=parapets))
 
 # ---- Reconstruction of a collision (docs/reconstruction.md): the junction above, both speeds unknown ----
-# Made cheap to search: 2 ms steps, a 1 m mesh, lumped brake lines; both drivers brake from about the impact.
+# Made cheap to search: a 1 m mesh, lumped brake lines, 1 ms steps (check-step converges there; at 2 ms the sedan's
+# stop moved 1.1 %, session 14); both drivers brake from about the impact.
 # Evidence from a run at 50 and 40 km/h (session 14's model, with the presets' anti-dive and the impulse model's
-# pressing contact: rest of the sedan at (38.60, -1.77) heading -23.7 degrees, of the compact at (32.89, -2.14)
-# heading 38.4 degrees, impact point (31.10, -2.64) at 1.53 s, the compact's speed 1 s before it 39.7 km/h), rounded
+# impact within the step and pressing contact, at 1 ms: rest of the sedan at (38.46, -1.65) heading -22.1 degrees,
+# of the compact at (32.84, -2.18) heading 39.8 degrees, impact point (31.10, -2.64) at 1.53 s, the compact's speed
+# 1 s before it 39.7 km/h), rounded
 # and moved within the tolerances by the offsets first used (sedan +0.37 / -0.2 m, +3 deg; compact -0.34 / +0.41 m,
 # +2.6 deg; impact +0.2 / -0.06 m; speed +0.8 km/h). Session 13's model had the sedan at (38.99, -2.14), -29.7 deg
 # and the compact at (32.80, -2.20), 40.8 deg; until session 13 it was an earlier model's run (sedan at
@@ -468,14 +471,14 @@ c = collision_case(
     "The junction collision of collision/junction_right_angle.json with both drivers braking from about the "
     "impact. The scene gives both rest positions and headings and the point of impact; the compact car's EDR its "
     "speed 1 s before the impact. Unknowns: both initial speeds. Evidence from a run at 50 and 40 km/h.",
-    recon_junction, "impulse", 5.5, 0.002, road__length_m=60, road__node_spacing_m=1.0,
+    recon_junction, "impulse", 5.5, 0.001, road__length_m=60, road__node_spacing_m=1.0,
     road__off_road={"surface": "dry_asphalt"})
 c["simulation"]["output_hz"] = 50
 c["evidence"] = [
-    {"kind": "rest", "vehicle": "sedan", "label": "sedan at rest (survey)", "x_m": 39.0, "y_m": -2.0,
-     "heading_deg": -21, "tolerance_m": 1.0, "tolerance_deg": 10},
-    {"kind": "rest", "vehicle": "compact", "label": "compact at rest (survey)", "x_m": 32.5, "y_m": -1.7,
-     "heading_deg": 41, "tolerance_m": 1.0, "tolerance_deg": 10},
+    {"kind": "rest", "vehicle": "sedan", "label": "sedan at rest (survey)", "x_m": 38.8, "y_m": -1.8,
+     "heading_deg": -19, "tolerance_m": 1.0, "tolerance_deg": 10},
+    {"kind": "rest", "vehicle": "compact", "label": "compact at rest (survey)", "x_m": 32.5, "y_m": -1.8,
+     "heading_deg": 42, "tolerance_m": 1.0, "tolerance_deg": 10},
     {"kind": "impact", "vehicle": "sedan", "other_vehicle": "compact", "label": "debris field centre",
      "x_m": 31.3, "y_m": -2.7, "tolerance_m": 0.5},
     {"kind": "speed", "vehicle": "compact", "label": "compact EDR pre-crash speed", "event": "impact", "t_s": -1.0,

@@ -67,15 +67,26 @@ void impact_geometry(const VehicleModel& m1, const VehicleState& s1, const Vehic
   n = Vec3(o.contact.normal.x(), o.contact.normal.y(), 0);
 }
 
-// The impact: the impulse exchange with restitution at first touch, within the step (docs/collision.md).
+// The points' approach speed along the contact's normal.
+double approach_speed(const VehicleState& s1, const VehicleState& s2, const ContourContact& c) {
+  return Vec3(c.normal.x(), c.normal.y(), 0).dot(point_velocity(s1, c.point) - point_velocity(s2, c.point));
+}
+
+// How long before the step's end outlines that met in it first touched: the overlap grew to its depth at the
+// points' approach speed.
+double lead_time(const VehicleState& s1, const VehicleState& s2, const ContourContact& c, double dt_s) {
+  const double un = approach_speed(s1, s2, c);
+  return un > 0 ? std::min(c.depth_m / un, dt_s) : 0.0;
+}
+
+// The impact: the impulse exchange with restitution at first touch, tau before the poses' instant (docs/collision.md).
+// A fresh contact takes its geometry at kImpactDepth_m of approach from first touch, or as far as the points approach
+// within a crash pulse's time.
 void impact(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
-            VehicleState& s2, double t_s, double dt_s, const ContourContact& c, bool fresh, PairState& st) {
+            VehicleState& s2, double t_s, double tau, const ContourContact& c, bool fresh, PairState& st) {
   Vec3 point = c.point, n(c.normal.x(), c.normal.y(), 0);
-  // The outlines first touched tau before the step's end: the overlap grew to its depth at the points' approach speed.
-  const double un = n.dot(point_velocity(s1, point) - point_velocity(s2, point));
-  const double tau = fresh && un > 0 ? std::min(c.depth_m / un, dt_s) : 0.0;
-  // Its geometry at kImpactDepth_m of approach, or as far as the points approach within a crash pulse's time.
-  if (tau > 0) impact_geometry(m1, s1, m2, s2, std::min(kImpactDepth_m / un, kContactHold_s) - tau, point, n);
+  const double un = approach_speed(s1, s2, c);
+  if (fresh && un > 0) impact_geometry(m1, s1, m2, s2, std::min(kImpactDepth_m / un, kContactHold_s) - tau, point, n);
   // So the poses move back by tau, the bodies exchange the impulse there, and move on by tau at their new speeds.
   if (tau > 0) move_pose(s1, body_speeds(s1), -tau), move_pose(s2, body_speeds(s2), -tau);
   const Vec3 u = point_velocity(s1, point) - point_velocity(s2, point);
@@ -117,6 +128,22 @@ void press(const CollisionParams& params, const VehicleModel& m1, VehicleState& 
 
 }  // namespace
 
+double collision_lead_time(const CollisionParams& params, const VehicleModel& m1, const VehicleState& s1,
+                           const VehicleModel& m2, const VehicleState& s2, double dt_s, const PairState& st,
+                           ContourContact& at_end) {
+  if (params.model != CollisionModel::impulse || st.active || st.touching) return 0.0;
+  Overlap o;
+  overlap(m1.params, s1, m2.params, s2, o);
+  at_end = o.contact;
+  return at_end.touching ? lead_time(s1, s2, at_end, dt_s) : 0.0;
+}
+
+void collision_impact(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
+                      VehicleState& s2, double t_s, const ContourContact& at_end, PairState& st) {
+  st.touching = true;
+  impact(params, m1, s1, m2, s2, t_s, 0.0, at_end, true, st);
+}
+
 bool collision_step(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1,
                     const VehicleModel& m2, VehicleState& s2, double t_s, double dt_s, PairState& st,
                     Collision& out) {
@@ -147,7 +174,7 @@ bool collision_step(const CollisionParams& params, const VehicleModel& m1, Vehic
     if (st.active)
       press(params, m1, s1, m2, s2, dt_s, c);
     else
-      impact(params, m1, s1, m2, s2, t_s, dt_s, c, fresh, st);
+      impact(params, m1, s1, m2, s2, t_s, fresh ? lead_time(s1, s2, c, dt_s) : 0.0, c, fresh, st);
     return false;
   }
   keep_plane(s1, s2, st, o);

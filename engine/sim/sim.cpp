@@ -93,22 +93,60 @@ StepStatus step_vehicle(const Model& m, const WorldVehicle& w, double t_s, const
   return status;
 }
 
+// An impulse impact within the step: the pair stepped again from the step's start to the instant of first touch
+// (the same inputs), the exchange there, and on to the step's end, so every state of both vehicles, their wheels'
+// spin and treads too, leaves the impact at the same time whatever the step. Returns the worse status.
+StepStatus impact_within_step(const Model& m, State& s, Scratch& k, size_t p, double tau, const ContourContact& at_end) {
+  const double dt = m.sim.dt_s, t0 = s.t_s, t_touch = t0 + (dt - tau);
+  PairState& ps = s.pairs[p];
+  StepStatus status = StepStatus::ok;
+  const auto advance = [&](int v, double t, double h) {
+    const WorldVehicle& w = m.vehicles[v];
+    VehicleSimState& sv = s.vehicles[v];
+    const StepStatus st = vehicle_step(w.vehicle_model, env_of(m, w), sv.inputs, h, t, sv.vehicle, k.vehicles[v], sv.vehicle_out);
+    if (st != StepStatus::ok && status == StepStatus::ok) status = st, s.failed_vehicle = v;
+  };
+  for (int v : ps.vehicles) {
+    s.vehicles[v].vehicle = k.step_start[v];
+    if (dt - tau > 0) advance(v, t0, dt - tau);
+  }
+  const int i = ps.vehicles[0], j = ps.vehicles[1];
+  collision_impact(m.pair_collision[p], m.vehicles[i].vehicle_model, s.vehicles[i].vehicle, m.vehicles[j].vehicle_model,
+                   s.vehicles[j].vehicle, t_touch, at_end, ps);
+  for (int v : ps.vehicles) advance(v, t_touch, tau);
+  return status;
+}
+
 // Contacts between vehicles at the end of the step, pair by pair (engine/collision: an impulse exchange once per
 // contact episode, or the soft contact's forces over the step). A vehicle whose state a contact changed gets its
 // outputs anew, so the next step's driver and brakes see the state as it is.
-void vehicle_contacts(const Model& m, State& s) {
+StepStatus vehicle_contacts(const Model& m, State& s, Scratch& k) {
   const double t = static_cast<double>(s.steps + 1) * m.sim.dt_s;  // the step's end
+  StepStatus status = StepStatus::ok;
+  std::array<bool, kMaxVehicles> restepped{};
   for (size_t p = 0; p < s.pairs.size(); ++p) {
     PairState& ps = s.pairs[p];
     const int i = ps.vehicles[0], j = ps.vehicles[1];
     const WorldVehicle &wi = m.vehicles[i], &wj = m.vehicles[j];
     VehicleSimState &si = s.vehicles[i], &sj = s.vehicles[j];
+    // A vehicle stepped again for one pair's impact is not stepped again for another's: that one moves the poses.
+    ContourContact at_end;
+    const double tau = restepped[i] || restepped[j] ? 0.0
+                       : collision_lead_time(m.pair_collision[p], wi.vehicle_model, si.vehicle, wj.vehicle_model,
+                                             sj.vehicle, m.sim.dt_s, ps, at_end);
+    if (tau > 0) {
+      const StepStatus st = impact_within_step(m, s, k, p, tau, at_end);
+      if (st != StepStatus::ok) status = st;
+      restepped[i] = restepped[j] = true;
+      continue;
+    }
     const StateVector xi = si.vehicle.x, xj = sj.vehicle.x;
     s.pair_ended[p] = collision_step(m.pair_collision[p], wi.vehicle_model, si.vehicle, wj.vehicle_model, sj.vehicle,
                                      t, m.sim.dt_s, ps, s.ended[p]);
     if (si.vehicle.x != xi) vehicle_outputs(wi.vehicle_model, env_of(m, wi), si.inputs, m.sim.dt_s, t, si.vehicle, si.vehicle_out);
     if (sj.vehicle.x != xj) vehicle_outputs(wj.vehicle_model, env_of(m, wj), sj.inputs, m.sim.dt_s, t, sj.vehicle, sj.vehicle_out);
   }
+  return status;
 }
 
 // The first room's diagnostic of the vehicle that failed, named when the world has several vehicles.
@@ -144,13 +182,17 @@ StepStatus step(const Model& m, State& s, Scratch& scratch) {
   std::array<Vec2, kMaxVehicles> positions;
   for (size_t k = 0; k < m.vehicles.size(); ++k) positions[k] = s.vehicles[k].vehicle_out.position.head<2>();
   for (size_t k = 0; k < m.vehicles.size(); ++k) {
+    if (!s.pairs.empty()) scratch.step_start[k] = s.vehicles[k].vehicle;
     const StepStatus status = step_vehicle(m, m.vehicles[k], s.t_s, positions.data(), s.vehicles[k], scratch.vehicles[k],
                                                scratch.drivers[k]);
     // Divergence outranks a lost ground: the first vehicle of the worse kind is the one reported.
     if (status != StepStatus::ok && (world == StepStatus::ok || (world == StepStatus::no_ground && status == StepStatus::diverged)))
       world = status, s.failed_vehicle = static_cast<int>(k);
   }
-  if (world != StepStatus::diverged) vehicle_contacts(m, s);
+  if (world != StepStatus::diverged) {
+    const StepStatus contacts = vehicle_contacts(m, s, scratch);
+    if (contacts != StepStatus::ok && world == StepStatus::ok) world = contacts;
+  }
   ++s.steps;
   s.t_s = static_cast<double>(s.steps) * m.sim.dt_s;  // no accumulated round-off in time
   return world;

@@ -164,6 +164,16 @@ struct PairState {
 // when a contact ended this step. Allocates nothing.
 bool collision_step(const CollisionParams&, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
                     VehicleState& s2, double t_s, double dt_s, PairState&, Collision& out);
+// Impulse model: when the step just taken brought a new impact, how long before its end the outlines first touched
+// (0 otherwise), and the contact at its end. The world then steps the pair again to that instant and calls
+// collision_impact there, so each vehicle's every state (its wheels' too) leaves the impact at the same time
+// whatever the step; collision_step instead moves the poses alone back and forth by that time.
+double collision_lead_time(const CollisionParams&, const VehicleModel& m1, const VehicleState& s1,
+                           const VehicleModel& m2, const VehicleState& s2, double dt_s, const PairState&,
+                           ContourContact& at_end);
+// The impact with restitution between s1 and s2 at the instant of first touch, from the contact at the step's end.
+void collision_impact(const CollisionParams&, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
+                      VehicleState& s2, double t_s, const ContourContact& at_end, PairState&);
 // At the end of a run: the record of a contact still in progress, if any.
 bool collision_finish(const CollisionParams&, const PairState&, Collision& out);
 

@@ -41,8 +41,10 @@ struct State {
 struct Scratch {
   std::vector<VehicleScratch> vehicles;  // as Model::vehicles: first RK stage, tyre curve memos, ground hints
   std::vector<DriverScratch> drivers;    // as Model::vehicles: path search hints
+  std::vector<VehicleState> step_start;  // as Model::vehicles: within a step, each state at its start
   Scratch() = default;
-  explicit Scratch(const Model& m) : vehicles(m.vehicles.size()), drivers(m.vehicles.size()) {}
+  explicit Scratch(const Model& m)
+      : vehicles(m.vehicles.size()), drivers(m.vehicles.size()), step_start(m.vehicles.size()) {}
 };
 
 // The state at t = 0 (every vehicle settled on the road); `k` is sized for m and reset.
