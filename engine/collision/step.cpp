@@ -128,16 +128,6 @@ void press(const CollisionParams& params, const VehicleModel& m1, VehicleState& 
 
 }  // namespace
 
-double collision_lead_time(const CollisionParams& params, const VehicleModel& m1, const VehicleState& s1,
-                           const VehicleModel& m2, const VehicleState& s2, double dt_s, const PairState& st,
-                           ContourContact& at_end) {
-  if (params.model != CollisionModel::impulse || st.active || st.touching) return 0.0;
-  Overlap o;
-  overlap(m1.params, s1, m2.params, s2, o);
-  at_end = o.contact;
-  return at_end.touching ? lead_time(s1, s2, at_end, dt_s) : 0.0;
-}
-
 void collision_impact(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
                       VehicleState& s2, double t_s, const ContourContact& at_end, PairState& st) {
   st.touching = true;
@@ -146,7 +136,7 @@ void collision_impact(const CollisionParams& params, const VehicleModel& m1, Veh
 
 bool collision_step(const CollisionParams& params, const VehicleModel& m1, VehicleState& s1,
                     const VehicleModel& m2, VehicleState& s2, double t_s, double dt_s, PairState& st,
-                    Collision& out) {
+                    Collision& out, DeferredImpact* deferred) {
   Overlap o;
   overlap(m1.params, s1, m2.params, s2, o);
   const ContourContact& c = o.contact;
@@ -170,11 +160,16 @@ bool collision_step(const CollisionParams& params, const VehicleModel& m1, Vehic
     // kContactHold_s of parting) the faces press (docs/collision.md). That is not the collision: its record is the
     // impact's, as the tyre forces of a lasting contact are left out of it.
     const bool fresh = !st.touching;
+    const double tau = fresh ? lead_time(s1, s2, c, dt_s) : 0.0;
+    if (!st.active && tau > 0 && deferred) {  // the caller steps the pair to first touch and calls collision_impact
+      *deferred = {tau, c};
+      return false;
+    }
     st.touching = true;
     if (st.active)
       press(params, m1, s1, m2, s2, dt_s, c);
     else
-      impact(params, m1, s1, m2, s2, t_s, fresh ? lead_time(s1, s2, c, dt_s) : 0.0, c, fresh, st);
+      impact(params, m1, s1, m2, s2, t_s, tau, c, fresh, st);
     return false;
   }
   keep_plane(s1, s2, st, o);

@@ -129,20 +129,17 @@ StepStatus vehicle_contacts(const Model& m, State& s, Scratch& k) {
     const int i = ps.vehicles[0], j = ps.vehicles[1];
     const WorldVehicle &wi = m.vehicles[i], &wj = m.vehicles[j];
     VehicleSimState &si = s.vehicles[i], &sj = s.vehicles[j];
+    const StateVector xi = si.vehicle.x, xj = sj.vehicle.x;
     // A vehicle stepped again for one pair's impact is not stepped again for another's: that one moves the poses.
-    ContourContact at_end;
-    const double tau = restepped[i] || restepped[j] ? 0.0
-                       : collision_lead_time(m.pair_collision[p], wi.vehicle_model, si.vehicle, wj.vehicle_model,
-                                             sj.vehicle, m.sim.dt_s, ps, at_end);
-    if (tau > 0) {
-      const StepStatus st = impact_within_step(m, s, k, p, tau, at_end);
+    DeferredImpact deferred;
+    s.pair_ended[p] = collision_step(m.pair_collision[p], wi.vehicle_model, si.vehicle, wj.vehicle_model, sj.vehicle,
+                                     t, m.sim.dt_s, ps, s.ended[p], restepped[i] || restepped[j] ? nullptr : &deferred);
+    if (deferred.tau_s > 0) {
+      const StepStatus st = impact_within_step(m, s, k, p, deferred.tau_s, deferred.contact);
       if (st != StepStatus::ok) status = st;
       restepped[i] = restepped[j] = true;
       continue;
     }
-    const StateVector xi = si.vehicle.x, xj = sj.vehicle.x;
-    s.pair_ended[p] = collision_step(m.pair_collision[p], wi.vehicle_model, si.vehicle, wj.vehicle_model, sj.vehicle,
-                                     t, m.sim.dt_s, ps, s.ended[p]);
     if (si.vehicle.x != xi) vehicle_outputs(wi.vehicle_model, env_of(m, wi), si.inputs, m.sim.dt_s, t, si.vehicle, si.vehicle_out);
     if (sj.vehicle.x != xj) vehicle_outputs(wj.vehicle_model, env_of(m, wj), sj.inputs, m.sim.dt_s, t, sj.vehicle, sj.vehicle_out);
   }

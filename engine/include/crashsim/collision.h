@@ -159,18 +159,22 @@ struct PairState {
   std::array<CrushProfile, 2> crush{};
 };
 
+// Impulse model: a new impact in the step just taken, left to the caller: the outlines first touched tau before the
+// step's end; `contact` is the one at its end.
+struct DeferredImpact {
+  double tau_s = 0;
+  ContourContact contact;
+};
+
 // Once per world step, after every vehicle has stepped: the pair's contact for the model of `params` (an impulse
 // exchange, or the soft contact's force over dt as equal and opposite impulses). Returns true and fills `out`
-// when a contact ended this step. Allocates nothing.
+// when a contact ended this step. Allocates nothing. A new impulse impact within the step is exchanged at first touch
+// with the poses alone moved back and forth by tau; given `deferred`, it is left to the caller instead (tau_s > 0 set,
+// nothing changed), which steps the pair again to that instant and calls collision_impact there, so each vehicle's
+// every state (its wheels' too) leaves the impact at the same time whatever the step.
 bool collision_step(const CollisionParams&, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
-                    VehicleState& s2, double t_s, double dt_s, PairState&, Collision& out);
-// Impulse model: when the step just taken brought a new impact, how long before its end the outlines first touched
-// (0 otherwise), and the contact at its end. The world then steps the pair again to that instant and calls
-// collision_impact there, so each vehicle's every state (its wheels' too) leaves the impact at the same time
-// whatever the step; collision_step instead moves the poses alone back and forth by that time.
-double collision_lead_time(const CollisionParams&, const VehicleModel& m1, const VehicleState& s1,
-                           const VehicleModel& m2, const VehicleState& s2, double dt_s, const PairState&,
-                           ContourContact& at_end);
+                    VehicleState& s2, double t_s, double dt_s, PairState&, Collision& out,
+                    DeferredImpact* deferred = nullptr);
 // The impact with restitution between s1 and s2 at the instant of first touch, from the contact at the step's end.
 void collision_impact(const CollisionParams&, const VehicleModel& m1, VehicleState& s1, const VehicleModel& m2,
                       VehicleState& s2, double t_s, const ContourContact& at_end, PairState&);
