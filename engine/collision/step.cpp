@@ -39,16 +39,16 @@ void keep_plane(const VehicleState& s1, const VehicleState& s2, PairState& st, O
 using BodySpeeds = Eigen::Matrix<double, 6, 1>;
 BodySpeeds body_speeds(const VehicleState& s) { return s.x.segment<6>(vs::kU); }
 
-// Moves the body's pose on by time `t` at the speeds `du` (CG, and the ZYX angles through their rates from the
-// angular velocity, as engine/vehicle integrates them).
+// Moves the body's pose on by time `t` at the speeds `du` (CG, and the ZYX angles at their rates from the angular
+// velocity, as engine/vehicle integrates them), the rates those of the pose it starts from.
 void move_pose(VehicleState& s, const BodySpeeds& du, double t) {
   using namespace vs;
-  const double cy = std::cos(s.x[kYaw]), sy = std::sin(s.x[kYaw]);
-  const double roll_rate = (cy * du[3] + sy * du[4]) / std::cos(s.x[kPitch]);
+  const double yaw = s.x[kYaw], pitch = s.x[kPitch];
+  const Vec3 rates = euler_rates(std::cos(yaw), std::sin(yaw), std::cos(pitch), std::sin(pitch), du.tail<3>());
   s.x.segment<3>(kX) += t * du.head<3>();
-  s.x[kRoll] += t * roll_rate;
-  s.x[kPitch] += t * (-sy * du[3] + cy * du[4]);
-  s.x[kYaw] += t * (du[5] + roll_rate * std::sin(s.x[kPitch]));
+  s.x[kRoll] += t * rates[0];
+  s.x[kPitch] += t * rates[1];
+  s.x[kYaw] += t * rates[2];
 }
 
 // The impact's point and normal: the outlines' at kImpactDepth_m of mutual approach, their poses moved on from the

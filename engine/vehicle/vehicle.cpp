@@ -527,13 +527,10 @@ void accelerations(const Ctx& c, const StateIn& q, const Work& k, Eval& ev, cons
   const Vec3 alpha = k.S_inv * (Qw - bb.B.transpose() * Ainv_Qv);
   const Vec3 acc = Ainv_Qv - k.AinvB * alpha;
   dq.body.position() = k.v;
-  // Euler-angle rates from the world angular velocity (ZYX): in the yaw frame w' = (r' c_p, p', y' - r' s_p).
-  const double cyaw = k.tr.cy, syaw = k.tr.sy, cp = k.tr.cp, sp = k.tr.sp;
-  const Vec3& om = k.om;
-  const double wx = cyaw * om.x() + syaw * om.y(), wy = -syaw * om.x() + cyaw * om.y();
-  dq.body.roll = wx / cp;
-  dq.body.pitch = wy;
-  dq.body.yaw = om.z() + dq.body.roll * sp;
+  const Vec3 angle_rates = euler_rates(k.tr.cy, k.tr.sy, k.tr.cp, k.tr.sp, k.om);
+  dq.body.roll = angle_rates[0];
+  dq.body.pitch = angle_rates[1];
+  dq.body.yaw = angle_rates[2];
   dq.body.velocity() = acc;
   dq.body.angular_velocity() = alpha;
   for (int a = 0; a < 2; ++a) {

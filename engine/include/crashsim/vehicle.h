@@ -182,6 +182,13 @@ StateView<T> view(Vector& x) {
 inline StateView<double> state_view(StateVector& x) { return vs_detail::view<double>(x); }
 inline StateView<const double> state_view(const StateVector& x) { return vs_detail::view<const double>(x); }
 
+// The ZYX Euler angles' rates (roll, pitch, yaw) from the world angular velocity w, given the cosine and sine of
+// the yaw (cy, sy) and of the pitch (cp, sp): in the yaw frame w' = (roll' c_p, pitch', yaw' - roll' s_p).
+inline Vec3 euler_rates(double cy, double sy, double cp, double sp, const Vec3& w) {
+  const double roll = (cy * w.x() + sy * w.y()) / cp;
+  return Vec3(roll, -sy * w.x() + cy * w.y(), w.z() + roll * sp);
+}
+
 // The derivative at the state left by the last step (first same as last): the next step starts from it
 // when the state, the locks, the steering and the step are unchanged, redoing only the wheel-spin rows for
 // the new brake and drive torques. Results are the same bit for bit whether it is used or not. It assumes
