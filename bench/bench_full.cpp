@@ -1,6 +1,7 @@
 // The full model (issue 21): a case (default: cases/default.json, distributed lines, ABS, road mesh, guardrail)
-// simulated with distributed and with lumped lines, interleaved, in CPU time of one thread: best and median of
-// the repetitions, as simulated seconds per CPU second. Then independent runs through parallel_for on 1 and 2
+// simulated with distributed and with lumped lines at its step, and with lumped lines at 10 ms (the sweeps' step:
+// several ABS control periods a step, docs/brakes.md section 4), interleaved, in CPU time of one thread: best and
+// median of the repetitions, as simulated seconds per CPU second. Then independent runs through parallel_for on 1 and 2
 // threads, interleaved, in wall time. The machine's load average is printed with each block (a shared machine:
 // compare A and B from the same run). Usage: bench_full [CASE.json] [REPEATS]
 #include <algorithm>
@@ -36,8 +37,9 @@ double load_average() {
   return getloadavg(l, 1) == 1 ? l[0] : -1.0;
 }
 
-Model with_lines(const Model& base, bool distributed) {
+Model with_lines(const Model& base, bool distributed, double dt_s) {
   Model m = base;
+  m.sim.dt_s = dt_s;
   for (WorldVehicle& w : m.vehicles) {
     BrakeParams bp = *w.brakes;
     bp.distributed_lines = distributed;
@@ -62,13 +64,15 @@ int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : std::string(CRASHSIM_SOURCE_DIR) + "/cases/default.json";
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 15;
   const Model base = load_case(path, CaseOptions{std::string(CRASHSIM_SOURCE_DIR) + "/assets"});
-  const Model models[2] = {with_lines(base, true), with_lines(base, false)};
-  const char* names[2] = {"distributed", "lumped"};
-  std::vector<double> speed[2];
-  double sim_s[2] = {0, 0};
+  constexpr double kSweepStep_s = 0.01;
+  const Model models[3] = {with_lines(base, true, base.sim.dt_s), with_lines(base, false, base.sim.dt_s),
+                           with_lines(base, false, kSweepStep_s)};
+  const char* names[3] = {"distributed", "lumped", "lumped"};
+  std::vector<double> speed[3];
+  double sim_s[3] = {0, 0, 0};
   const double load0 = load_average();
   for (int r = 0; r < repeats; ++r)
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < 3; ++k) {
       const double c0 = cpu_seconds();
       const Results res = simulate(models[k]);
       speed[k].push_back(res.t_end_s / (cpu_seconds() - c0));
@@ -76,10 +80,11 @@ int main(int argc, char** argv) {
     }
   std::printf("%s, dt %.4f s, %d interleaved repetitions, load average %.1f -> %.1f\n", path.c_str(),
               base.sim.dt_s, repeats, load0, load_average());
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < 3; ++k) {
     const Stats s = stats(speed[k]);
-    std::printf("  %-11s lines: %.2f s simulated; x real time (CPU, one thread): best %.0f, median %.0f; sub-step %.3g s\n",
-                names[k], sim_s[k], s.best, s.median, models[k].vehicles.front().brake_model->dt_sub);
+    std::printf("  %-11s lines, dt %.3g s: %.2f s simulated; x real time (CPU, one thread): best %.0f, median %.0f; "
+                "sub-step %.3g s\n", names[k], models[k].sim.dt_s, sim_s[k], s.best, s.median,
+                models[k].vehicles.front().brake_model->dt_sub);
   }
   // Independent runs of a study: 8 runs on 1 thread against the same 8 on 2 threads, interleaved. Wall time
   // needs two idle cores; the CPU time of each run (its own thread's) shows contention between the threads

@@ -86,9 +86,9 @@ TEST_CASE("the reference's slope is learned within a brake application: coasting
     brakes_advance(m, s, in, dt, out);
     v -= 0.3 * dt;
   }
-  CHECK(s.ref.v_mps == doctest::Approx(v + 0.3 * dt).epsilon(1e-9));  // it followed the wheels
-  CHECK(s.ref.decel_mps2 == doctest::Approx(prior));                  // but learned nothing from coasting
-  CHECK_FALSE(s.ref.cycled);
+  CHECK(s.abs.ref.v_mps == doctest::Approx(v + 0.3 * dt).epsilon(1e-9));  // it followed the wheels
+  CHECK(s.abs.ref.decel_mps2 == doctest::Approx(prior));                  // but learned nothing from coasting
+  CHECK_FALSE(s.abs.ref.cycled);
   in.pedal_force_N = 300;  // braking with the wheels following the car at 7 m/s^2: learned from the first tick
   for (int k = 1000; k < 1150; ++k) {
     in.t_s = k * dt;
@@ -96,7 +96,7 @@ TEST_CASE("the reference's slope is learned within a brake application: coasting
     brakes_advance(m, s, in, dt, out);
     v -= 7.0 * dt;
   }
-  CHECK(s.ref.decel_mps2 == doctest::Approx(7.0 + (prior - 7.0) * std::exp(-0.3 / bp.abs.ref_decel_memory_s)).epsilon(0.02));
+  CHECK(s.abs.ref.decel_mps2 == doctest::Approx(7.0 + (prior - 7.0) * std::exp(-0.3 / bp.abs.ref_decel_memory_s)).epsilon(0.02));
 }
 
 TEST_CASE("a release needs both the slip threshold and the minimum speed difference") {
@@ -199,7 +199,7 @@ TEST_CASE("validation 8 (Fig 15): wheel speed and slip cycle while the car slows
       v_prev = v;
       const double slip = 1.0 - om[kFL] * rig.radius_m / v;
       mu_max = std::max(mu_max, mu(std::clamp(slip, 0.0, 1.0)));
-      if (s.ref.v_mps > bp.abs.min_speed_mps && s.abs_engaged) {
+      if (s.abs.ref.v_mps > bp.abs.min_speed_mps && s.abs.engaged) {
         if (!above && slip > sf.slip_peak) ++slip_excursions;
         above = slip > 0.5 * sf.slip_peak ? (above || slip > sf.slip_peak) : false;
       }
@@ -335,4 +335,166 @@ TEST_CASE("abs_control split-mu, release-end and +A keys: units converted, defau
   CHECK_THROWS_WITH_AS(load({{"accel_high_slip_max", 0.6}}),
                        doctest::Contains("/brakes/abs_control/accel_high_slip_max: expected a number in [0, 0.5]"),
                        InputError);
+}
+
+// Ticks within a step (a vehicle step of several control periods, docs/brakes.md section 4).
+namespace {
+
+constexpr double kR = 0.3;  // wheel radius, m
+
+// Wheels on a car slowing from 20 m/s at 6 m/s^2, their slip swinging about the release threshold at 6 Hz (each
+// wheel in its own phase): the controller releases, holds and reapplies.
+PerWheel<double> swinging_wheels(double t) {
+  const double v = 20.0 - 6.0 * t;
+  PerWheel<double> omega{};
+  for (int w = 0; w < kWheels; ++w) omega[w] = v / kR * (1.0 - (0.14 + 0.1 * std::sin(2 * kPi * 6.0 * t + w)));
+  return omega;
+}
+
+// The pedal held at 400 N from the start, the wheels at `omega` at the step's start t.
+BrakeInputs inputs_at(double t, const PerWheel<double>& omega) {
+  BrakeInputs in;
+  in.t_s = t;
+  in.pedal_force_N = 400.0;
+  in.omega_radps = omega;
+  in.wheel_radius_m = kR;
+  return in;
+}
+
+}  // namespace
+
+TEST_CASE("ticks within a step: five periods in one step with the speeds at the ticks given are five steps of one") {
+  for (const char* lines : {"lumped", "distributed"}) {
+    CAPTURE(lines);
+    const BrakeModel m = compile_brakes(preset("mid_sedan", std::string(R"({"lines": ")") + lines + "\"}"));
+    const double P = m.params.abs.control_period_s, H = 5 * P;
+    BrakeState one, five, fine;  // one period a step, five a step, one hydraulic sub-step a step
+    brakes_init(m, one), brakes_init(m, five), brakes_init(m, fine);
+    BrakeOutputs o1, o5, of;
+    const long subs = std::lround(P / m.dt_sub);
+    int releases = 0;
+    for (int step = 0; step < 150; ++step) {  // 1.5 s
+      const double t = step * H;
+      StepTicks ticks;
+      ticks.known = 4;
+      for (int k = 0; k < 4; ++k) ticks.omega_radps[k] = swinging_wheels(t + (k + 1) * P);
+      REQUIRE(brakes_ticks_within(m, five, t, H) == 4);
+      brakes_advance(m, five, inputs_at(t, swinging_wheels(t)), H, o5, &ticks);
+      REQUIRE(ticks.count == 4);
+      // The capacity's impulse against the trapezoids of the capacity at every hydraulic sub-step boundary.
+      PerWheel<double> impulse{};
+      for (int k = 0; k < 5; ++k) {
+        for (long j = 0; j < subs; ++j) {
+          const double ts = t + k * P + j * m.dt_sub;
+          const PerWheel<double> before = of.torque_capacity_Nm;
+          // The tick at the period's start sees the period's speeds.
+          brakes_advance(m, fine, inputs_at(ts, swinging_wheels(t + k * P)), m.dt_sub, of);
+          for (int w = 0; w < kWheels; ++w)
+            impulse[w] += 0.5 * (before[w] + of.torque_capacity_Nm[w]) * m.dt_sub;
+        }
+        brakes_advance(m, one, inputs_at(t + k * P, swinging_wheels(t + k * P)), P, o1);
+        if (k > 0) CHECK(ticks.valve[k - 1] == one.abs.valve);
+      }
+      for (int w = 0; w < kWheels; ++w) {
+        CHECK(five.p_wheel[w] == one.p_wheel[w]);  // the same bits
+        CHECK(o5.p_wheel_Pa[w] == o1.p_wheel_Pa[w]);
+        CHECK(ticks.step_impulse_Nms[w] == doctest::Approx(impulse[w]).epsilon(1e-12).scale(1e-9));
+        releases += five.abs.channel[w].phase == kAbsRelease;
+      }
+      CHECK(five.abs.valve == one.abs.valve);
+      CHECK(five.abs.ref.v_mps == one.abs.ref.v_mps);
+    }
+    CHECK(five.abs.engaged);
+    CHECK(releases > 20);  // the controller did cycle
+  }
+}
+
+TEST_CASE("ticks within a step: unknown speeds are each wheel carried on under its held torque and Coulomb brake") {
+  const BrakeModel m = compile_brakes(preset("mid_sedan", R"({"lines": "lumped", "abs_control": {"rear_select_low": false}})"));
+  // Below the control's cut-off speed the valves stay open (the pressures stay as they are) while the channels still
+  // read every tick's speed.
+  const double P = m.params.abs.control_period_s, H = 5 * P, I = 1.2, v = 0.5 * m.params.abs.min_speed_mps;
+  BrakeState s;
+  brakes_init(m, s);
+  BrakeOutputs out;
+  const PerWheel<double> rolling{v / kR, v / kR, v / kR, v / kR};
+  for (int step = 0; step < 5000; ++step) {  // 10 s at a held pedal: the pressures settle
+    BrakeInputs in = inputs_at(step * P, rolling);
+    in.pedal_force_N = 60.0;
+    brakes_advance(m, s, in, P, out);
+  }
+  const PerWheel<double> C = out.torque_capacity_Nm;
+  REQUIRE(C[kFL] > 100.0);
+  // fl rolls against 0.9 of its brake's capacity, fr with twice it; rl is held and stays so under half, rr is held
+  // and breaks free under twice.
+  BrakeInputs in = inputs_at(5000 * P, {v / kR, v / kR, 0.0, 0.0});
+  in.pedal_force_N = 60.0;
+  in.spin_inertia_kgm2 = {I, I, I, I};
+  in.wheel_torque_Nm = {0.9 * C[kFL], 2.0 * C[kFR], 0.5 * C[kRL], 2.0 * C[kRR]};
+  StepTicks ticks;  // none known
+  brakes_advance(m, s, in, H, out, &ticks);
+  REQUIRE(ticks.count == 4);
+  for (int w = 0; w < kWheels; ++w) {
+    CAPTURE(w);
+    CHECK(out.torque_capacity_Nm[w] == doctest::Approx(C[w]).epsilon(1e-6));  // the capacity held still
+    const double rate = (in.wheel_torque_Nm[w] - C[w]) / I;                   // spin acceleration, rad/s^2
+    const double last = w == kRL ? 0.0 : in.omega_radps[w] + rate * 4 * P;    // at the last tick
+    CHECK(s.abs.channel[w].omega_prev == doctest::Approx(last).epsilon(1e-9));
+    if (w != kRL) CHECK(last != doctest::Approx(in.omega_radps[w]).epsilon(1e-3));  // the speeds did move
+    CHECK(s.abs.channel[w].accel_mps2 == doctest::Approx(w == kRL ? 0.0 : rate * kR).epsilon(1e-6));
+  }
+}
+
+TEST_CASE("ticks within a step again: the same valves keep the hydraulics and take the new controller state") {
+  const BrakeModel m = compile_brakes(preset("mid_sedan", R"({"lines": "lumped"})"));
+  const double P = m.params.abs.control_period_s, H = 5 * P;
+  const auto known = [&](double t) {
+    StepTicks ticks;
+    ticks.known = 4;
+    for (int k = 0; k < 4; ++k) ticks.omega_radps[k] = swinging_wheels(t + (k + 1) * P);
+    return ticks;
+  };
+  BrakeState s;
+  brakes_init(m, s);
+  BrakeOutputs out;
+  for (int step = 0; step < 50; ++step) {  // 0.5 s of the swinging wheels: the controller is cycling
+    StepTicks ticks = known(step * H);
+    brakes_advance(m, s, inputs_at(step * H, swinging_wheels(step * H)), H, out, &ticks);
+  }
+  const double t = 50 * H;
+  const BrakeInputs in = inputs_at(t, swinging_wheels(t));
+  StepTicks taken = known(t);
+  const BrakeState start = s;
+  brakes_advance(m, s, in, H, out, &taken);
+  REQUIRE(start.abs.engaged);
+  // Speeds a little off: the same valves; the controller state is then what a step with them from the start gives.
+  StepTicks near = taken;
+  for (int k = 0; k < 4; ++k)
+    for (int w = 0; w < kWheels; ++w) near.omega_radps[k][w] += 1e-3 * (k + 1);
+  BrakeState redone = start, kept = s;
+  BrakeOutputs redone_out, kept_out = out;
+  StepTicks redone_ticks = near;
+  brakes_advance(m, redone, in, H, redone_out, &redone_ticks);
+  REQUIRE(redone_ticks.valve == taken.valve);
+  CHECK(brakes_retick(m, start, in, H, near, kept, kept_out));
+  for (int w = 0; w < kWheels; ++w) {
+    CHECK(kept.abs.channel[w].omega_prev == redone.abs.channel[w].omega_prev);
+    CHECK(kept.abs.channel[w].accel_mps2 == redone.abs.channel[w].accel_mps2);
+    CHECK(kept.abs.channel[w].phase_time == redone.abs.channel[w].phase_time);
+    CHECK(kept.p_wheel[w] == s.p_wheel[w]);  // the hydraulics stand
+    CHECK(kept_out.slip[w] == redone_out.slip[w]);
+  }
+  CHECK(kept.abs.ref.v_mps == redone.abs.ref.v_mps);
+  CHECK(kept.abs.ref.decel_mps2 == redone.abs.ref.decel_mps2);
+  CHECK(kept.abs.ticks == redone.abs.ticks);
+  CHECK(kept_out.reference_speed_mps == redone_out.reference_speed_mps);
+  // Wheels stopped at the ticks: slip 1, a release where the step applied or held; nothing changes.
+  StepTicks locked = taken;
+  for (int k = 0; k < 4; ++k) locked.omega_radps[k] = {0.0, 0.0, 0.0, 0.0};
+  BrakeState unchanged = s;
+  BrakeOutputs unchanged_out = out;
+  CHECK_FALSE(brakes_retick(m, start, in, H, locked, unchanged, unchanged_out));
+  CHECK(unchanged.abs.ref.v_mps == s.abs.ref.v_mps);
+  CHECK(unchanged.abs.valve == s.abs.valve);
+  CHECK(unchanged_out.reference_speed_mps == out.reference_speed_mps);
 }

@@ -280,27 +280,26 @@ TEST_CASE("check-step: converged exits 0, a scattering case exits 4 with a third
   CHECK(ch["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s0 - s1) / s1));
   CHECK(ch["stop_distance_pct"].get<double>() < 0.5);
   CHECK(ch["converged"] == true);
-  // The two-speed junction collision at 2 ms (shipped at 1 ms): not converged there, converged at 1 ms (the sedan's
-  // stop 1.1 % from 2 to 1 ms, 0.06 % from 1 to 0.5 ms; docs/collision.md). The scattering verdict is test_world's.
-  auto c = read_json(source_path("cases/reconstruction/junction_two_speeds.json"));
-  c["simulation"]["output_hz"] = 100;
-  c["simulation"]["dt_s"] = 0.002;
+  // The default case (ABS) at 8 ms, four control periods: not converged there (stop 0.64 % from 8 to 4 ms), converged
+  // at 4 ms (0.25 % from 4 to 2 ms). The scattering verdict is test_world's.
+  auto c = read_json(source_path("cases/default.json"));
+  c["simulation"]["dt_s"] = 0.008;
   write_text(dir + "/coarse.json", c.dump(2));
   const auto coarse = run_crashsim("check-step " + dir + "/coarse.json -o " + dir + "/coarse");
   CAPTURE(coarse.out);
   CHECK(coarse.exit_code == 4);
-  CHECK(coarse.out.find("NOT converged at dt_s = 0.002 s, converged at 0.001 s") != std::string::npos);
+  CHECK(coarse.out.find("NOT converged at dt_s = 0.008 s, converged at 0.004 s") != std::string::npos);
   CHECK(coarse.out.find("dt / 4") != std::string::npos);
   const auto sc = read_json(dir + "/coarse/step-check.json");
   CHECK(sc["verdict"] == "converged_at_half_step");
   CHECK(sc["converged"] == false);
   REQUIRE(sc["runs"].size() == 3);
-  CHECK(sc["runs"][2]["dt_s"] == 0.0005);
-  REQUIRE(sc["finer_changes"].size() == 2);
+  CHECK(sc["runs"][2]["dt_s"] == 0.002);
+  REQUIRE(sc["finer_changes"].size() == 1);
   // The finer changes are dt / 2 against dt / 4.
-  const auto &f1 = sc["runs"][1]["vehicles"][1], &f2 = sc["runs"][2]["vehicles"][1];
+  const auto &f1 = sc["runs"][1]["vehicles"][0], &f2 = sc["runs"][2]["vehicles"][0];
   const double s12 = f1["stop_distance_m"].get<double>(), s22 = f2["stop_distance_m"].get<double>();
-  CHECK(sc["finer_changes"][1]["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s12 - s22) / s22));
+  CHECK(sc["finer_changes"][0]["stop_distance_pct"].get<double>() == doctest::Approx(100 * std::abs(s12 - s22) / s22));
   CHECK(run_crashsim("check-step").exit_code == 2);
 }
 

@@ -31,6 +31,7 @@ struct StopSetup {
   std::string failed_circuit;     // "" none
   bool rear_select_low = true, yaw_moment_delay = true;
   bool split_mu = false;          // ice under the left wheels (y > 0), the surface under the right ones
+  bool lumped_lines = false;
   double dt_s = 5e-4;
 };
 
@@ -89,6 +90,7 @@ Results run_stop(const StopSetup& c, Model* model_out = nullptr) {
   if (!c.stop_at_rest) j["simulation"]["duration_s"] = 0.5 + v / 5.0 + c.after_rest_s;
   j["simulation"]["output_hz"] = std::min(1000.0, 1.0 / c.dt_s);
   if (!c.failed_circuit.empty()) j["brakes"]["failed_circuit"] = c.failed_circuit;
+  if (c.lumped_lines) j["brakes"]["lines"] = "lumped";
   j["brakes"]["abs_control"]["rear_select_low"] = c.rear_select_low;
   j["brakes"]["abs_control"]["yaw_moment_delay"] = c.yaw_moment_delay;
   if (c.split_mu) {
@@ -230,6 +232,31 @@ TEST_CASE("ABS stop from 100 km/h converges in the step: 2, 1 and 0.5 ms within 
     MESSAGE("ABS stop at dt " << dt << " s: " << d << " m, at 0.03125 ms " << reference << " m");
     CHECK(std::abs(d - reference) < 0.005 * reference);
   }
+}
+
+// Steps of several control periods (docs/brakes.md section 4): the ticks within a step first see each wheel carried
+// on under held torques, then are taken again with the speeds from the step's two ends. Sweeps run lumped lines.
+TEST_CASE("ABS stops at steps of several control periods: 4 to 10 ms within 1.5 % of the settled stop") {
+  StopSetup c;
+  c.lumped_lines = true;
+  c.dt_s = 2.5e-4;
+  const double reference = stop_distance(run_stop(c));
+  for (double dt : {2e-3, 4e-3, 6e-3, 8e-3, 1e-2}) {
+    CAPTURE(dt);
+    c.dt_s = dt;
+    const double d = stop_distance(run_stop(c));
+    MESSAGE("ABS stop, lumped lines, at dt " << dt << " s: " << d << " m, at 0.25 ms " << reference << " m");
+    CHECK(std::abs(d - reference) < 0.015 * reference);
+  }
+  // Locked wheels: the vehicle's and the path's discretisation alone (the path by the end speed of each step, the
+  // rectangle rule, was 0.5 % short at 10 ms).
+  c.abs = false;
+  c.dt_s = 2.5e-4;
+  const double locked = stop_distance(run_stop(c));
+  c.dt_s = 1e-2;
+  const double coarse = stop_distance(run_stop(c));
+  MESSAGE("locked stop at 10 ms: " << coarse << " m, at 0.25 ms " << locked << " m");
+  CHECK(std::abs(coarse - locked) < 0.001 * locked);
 }
 
 TEST_CASE("With ABS the car stays steerable while braking; with locked wheels it does not") {

@@ -331,13 +331,20 @@ TEST_CASE("a step too coarse for the vehicle's stiffest mode is bad input, befor
   CHECK(s["sim"]["end_reason"] == "rest");
 }
 
-TEST_CASE("a step longer than the ABS control period is bad input; without ABS the same step runs") {
+TEST_CASE("with ABS a step longer than the control period is a whole number of periods; without ABS any step runs") {
   const std::string dir = scratch_dir("hostile-abs-step");
   ordered_json j = default_case();
-  j["simulation"]["dt_s"] = 0.005;  // the stop from 60 km/h came out 38 % long with the speeds held over ticks
+  j["simulation"]["dt_s"] = 0.005;  // 2.5 periods: a tick would fall at no fixed offset of the step
   const std::string msg = error_of(j, "abs-step");
   check_one_line(msg, "/simulation/dt_s");
-  CHECK(msg.find("expected at most 0.002 s (got 0.005 s), the control period of vehicle A's ABS") != std::string::npos);
+  CHECK(msg.find("expected at most the ABS control period of vehicle A (0.002 s) or a whole number of them (got 0.005 s: 2.5 periods)") != std::string::npos);
+  j["simulation"]["dt_s"] = 0.004;
+  CHECK(run_crashsim("validate " + write_case(j, dir, "four.json")).exit_code == 0);
+  j["brakes"]["abs_control"] = {{"control_period_s", 0.001}};
+  j["simulation"]["dt_s"] = 0.01;  // ten periods: more ticks within a step than the brakes take
+  const std::string many = error_of(j, "abs-step-many");
+  CHECK(many.find("expected at most 0.009 s (got 0.01 s), 9 control periods of vehicle A's ABS") != std::string::npos);
+  j["simulation"]["dt_s"] = 0.005;
   j["brakes"]["abs"] = false;
   const auto ok = run_crashsim("run " + write_case(j, dir) + " -o " + dir + "/ok --no-images");
   CAPTURE(ok.out);

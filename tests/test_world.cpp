@@ -110,10 +110,15 @@ TEST_CASE("every shipped case's summary.json and timeseries.csv match their reco
 }
 
 TEST_CASE("step allocates nothing: two vehicles through their impact and a guardrail, brakes, ABS and drivers") {
-  for (const char* c : {"cases/collision/offset_head_on_guardrail.json", "cases/collision/rear_end_braking.json",
-                        "cases/default.json"}) {
+  // The default case also at 10 ms: ABS ticks within every step, taken again, and steps redone.
+  const std::pair<const char*, double> runs[] = {{"cases/collision/offset_head_on_guardrail.json", 0.0},
+                                                 {"cases/collision/rear_end_braking.json", 0.0},
+                                                 {"cases/default.json", 0.0}, {"cases/default.json", 0.01}};
+  for (const auto& [c, dt] : runs) {
     CAPTURE(c);
-    const Model m = load_case(test::source_path(c), test::case_options());
+    CAPTURE(dt);
+    Model m = load_case(test::source_path(c), test::case_options());
+    if (dt > 0) m.sim.dt_s = dt;
     State s;
     Scratch scratch;
     init_state(m, s, scratch);
@@ -152,23 +157,28 @@ bool same_bits(const State& a, const State& b) {
 TEST_CASE("a copy of State is a checkpoint: resumed with a fresh Scratch, two vehicles through their impact change no bit") {
   // The rear-end case brakes with ABS and its cars meet after the copy is taken: every cache (first RK stage,
   // tyre memos, ground hints) is in use on one side and empty on the other.
-  const Model m = load_case(test::source_path("cases/collision/rear_end_braking.json"), test::case_options());
-  REQUIRE(m.vehicles.size() == 2);
-  State a;
-  Scratch ka;
-  init_state(m, a, ka);
-  for (long k = 0; k < std::lround(0.5 / m.sim.dt_s); ++k) REQUIRE(step(m, a, ka) == StepStatus::ok);
-  State b = a;
-  Scratch kb(m);
-  long differing = 0, contact_steps = 0;
-  for (long k = 0; k < std::lround(3.0 / m.sim.dt_s); ++k) {
-    REQUIRE(step(m, a, ka) == StepStatus::ok);
-    REQUIRE(step(m, b, kb) == StepStatus::ok);
-    differing += !same_bits(a, b);
-    contact_steps += a.pairs[0].active;
+  // At 10 ms the ABS ticks within each step are taken twice, through Scratch's copies of the step's start.
+  for (const double dt : {0.0, 0.01}) {
+    CAPTURE(dt);
+    Model m = load_case(test::source_path("cases/collision/rear_end_braking.json"), test::case_options());
+    if (dt > 0) m.sim.dt_s = dt;
+    REQUIRE(m.vehicles.size() == 2);
+    State a;
+    Scratch ka;
+    init_state(m, a, ka);
+    for (long k = 0; k < std::lround(0.5 / m.sim.dt_s); ++k) REQUIRE(step(m, a, ka) == StepStatus::ok);
+    State b = a;
+    Scratch kb(m);
+    long differing = 0, contact_steps = 0;
+    for (long k = 0; k < std::lround(3.0 / m.sim.dt_s); ++k) {
+      REQUIRE(step(m, a, ka) == StepStatus::ok);
+      REQUIRE(step(m, b, kb) == StepStatus::ok);
+      differing += !same_bits(a, b);
+      contact_steps += a.pairs[0].active;
+    }
+    CHECK(differing == 0);
+    CHECK(contact_steps > 0);  // the resumed part includes the impact
   }
-  CHECK(differing == 0);
-  CHECK(contact_steps > 0);  // the resumed part includes the impact
 }
 
 namespace {

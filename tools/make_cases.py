@@ -232,7 +232,7 @@ write("studies/uncertain_wet_reaction_stop.json", case(
     "0.5-0.7, sliding 0.45-0.5, Wong 2001), peak and sliding values rank-correlated 0.7. `crashsim uncertainty` "
     "gives the band of where the car stops (rest_x_m: the hazard is at 40 m) and of the stopping distance, and "
     "which input drives them: run it with -n 400 (about 15 s on two cores).",
-    simulation={"duration_s": 12.0, "dt_s": 0.002, "output_hz": 50, "stop_at_rest": True},
+    simulation={"duration_s": 12.0, "dt_s": 0.004, "output_hz": 50, "stop_at_rest": True},
     vehicle={"preset": "mid_sedan"}, road__length_m=250, road__node_spacing_m=1.0, road__surface="wet_road",
     surfaces={"wet_road": WET},
     initial={"x_m": 5, "y_m": -1.75, "heading_deg": 0, "speed_kmh": 90},
@@ -451,14 +451,15 @@ write("collision/offset_head_on_guardrail.json", collision_case(
     head_on, "impulse", 6.0, 0.001, road__length_m=120, guardrails=parapets))
 
 # ---- Reconstruction of a collision (docs/reconstruction.md): the junction above, both speeds unknown ----
-# Made cheap to search: a 1 m mesh, lumped brake lines, 1 ms steps (check-step converges there; at 2 ms the sedan's
-# stop moved 1.1 %, session 14); both drivers brake from about the impact.
-# Evidence from a run at 50 and 40 km/h (session 14's model, with the presets' anti-dive and the impulse model's
-# impact within the step and pressing contact, at 1 ms: rest of the sedan at (38.46, -1.65) heading -22.1 degrees,
-# of the compact at (32.84, -2.18) heading 39.8 degrees, impact point (31.10, -2.64) at 1.53 s, the compact's speed
-# 1 s before it 39.7 km/h), rounded
+# Made cheap to search: a 1 m mesh, lumped brake lines, 2 ms steps (check-step converges there since session 15's
+# path trapezoid and implicit lumped lines: 0.07 / 0.13 %; it scattered at 1 ms, and in session 14 the sedan's stop
+# moved 1.1 % from 2 ms); both drivers brake from about the impact.
+# Evidence from a run at 50 and 40 km/h (session 15's model, lumped lines implicit at 1 ms sub-steps, at the case's
+# 2 ms: rest of the sedan at (38.37, -1.66) heading -22.8 degrees, of the compact at (32.80, -2.20) heading 40.5
+# degrees, impact point (31.10, -2.64) at 1.53 s, the compact's speed 1 s before it 39.7 km/h), rounded
 # and moved within the tolerances by the offsets first used (sedan +0.37 / -0.2 m, +3 deg; compact -0.34 / +0.41 m,
-# +2.6 deg; impact +0.2 / -0.06 m; speed +0.8 km/h). Session 13's model had the sedan at (38.99, -2.14), -29.7 deg
+# +2.6 deg; impact +0.2 / -0.06 m; speed +0.8 km/h). Session 14's model (1 ms) had the sedan at (38.46, -1.65),
+# -22.1 deg and the compact at (32.84, -2.18), 39.8 deg; session 13's the sedan at (38.99, -2.14), -29.7 deg
 # and the compact at (32.80, -2.20), 40.8 deg; until session 13 it was an earlier model's run (sedan at
 # (40.53, -1.50), -23.0 deg; compact at (33.34, -1.81), 21.4 deg): each model's own run, as later models no longer
 # reproduce an earlier one's within the tolerances.
@@ -471,14 +472,14 @@ c = collision_case(
     "The junction collision of collision/junction_right_angle.json with both drivers braking from about the "
     "impact. The scene gives both rest positions and headings and the point of impact; the compact car's EDR its "
     "speed 1 s before the impact. Unknowns: both initial speeds. Evidence from a run at 50 and 40 km/h.",
-    recon_junction, "impulse", 5.5, 0.001, road__length_m=60, road__node_spacing_m=1.0,
+    recon_junction, "impulse", 5.5, 0.002, road__length_m=60, road__node_spacing_m=1.0,
     road__off_road={"surface": "dry_asphalt"})
 c["simulation"]["output_hz"] = 50
 c["evidence"] = [
-    {"kind": "rest", "vehicle": "sedan", "label": "sedan at rest (survey)", "x_m": 38.8, "y_m": -1.8,
-     "heading_deg": -19, "tolerance_m": 1.0, "tolerance_deg": 10},
+    {"kind": "rest", "vehicle": "sedan", "label": "sedan at rest (survey)", "x_m": 38.7, "y_m": -1.9,
+     "heading_deg": -20, "tolerance_m": 1.0, "tolerance_deg": 10},
     {"kind": "rest", "vehicle": "compact", "label": "compact at rest (survey)", "x_m": 32.5, "y_m": -1.8,
-     "heading_deg": 42, "tolerance_m": 1.0, "tolerance_deg": 10},
+     "heading_deg": 43, "tolerance_m": 1.0, "tolerance_deg": 10},
     {"kind": "impact", "vehicle": "sedan", "other_vehicle": "compact", "label": "debris field centre",
      "x_m": 31.3, "y_m": -2.7, "tolerance_m": 0.5},
     {"kind": "speed", "vehicle": "compact", "label": "compact EDR pre-crash speed", "event": "impact", "t_s": -1.0,

@@ -3,6 +3,8 @@
 // Derivation and validation: docs/brakes.md.
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 
 #include "crashsim/abs.h"
 #include "brakes/fluid.h"
@@ -59,18 +61,22 @@ void cavity_lumps(const BrakeModel& m, const BrakeState& s, int c, double& vol, 
   wall = m.lumped_wall[c];
 }
 
-// The cavity node's mixture modulus, and its pressure for the excess volume it holds (constants of the run where
-// its fluid is linear: what the relations give for a wall compliance of 0 / vol).
-double cavity_modulus(const BrakeModel& m, const BrakeState& s, int c, double vol, double wall) {
-  return m.cavity_modulus[c] > 0.0 ? m.cavity_modulus[c]
-                                   : fluid::bulk_modulus(m.params.fluid, wall / vol, s.cav_p[c]);
+// The cavity node's uptake per pascal (volume / mixture modulus), and its pressure for the excess volume it holds:
+// constants of the run where its fluid is linear (air-free without line walls: distributed lines); air-free with the
+// walls of lumped lines, the liquid's and the walls' compliance volumes added.
+double cavity_uptake(const BrakeModel& m, const BrakeState& s, int c, double vol, double wall) {
+  const BrakeFluid& f = m.params.fluid;
+  if (m.cavity_modulus[c] > 0.0) return vol / m.cavity_modulus[c];
+  if (f.air_fraction == 0.0) return vol * m.liquid_compliance + wall;
+  return vol / fluid::bulk_modulus(f, wall / vol, s.cav_p[c]);
 }
 double cavity_pressure(const BrakeModel& m, const BrakeState& s, int c) {
+  const BrakeFluid& f = m.params.fluid;
   double vol, wall;
   cavity_lumps(m, s, c, vol, wall);
-  const double strain = s.cav_excess[c] / vol;
-  return m.cavity_compliance[c] > 0.0 ? fluid::liquid_pressure(m.params.fluid, m.cavity_compliance[c], strain)
-                                       : fluid::pressure(m.params.fluid, wall / vol, strain);
+  if (m.cavity_compliance[c] > 0.0) return fluid::liquid_pressure(f, m.cavity_compliance[c], s.cav_excess[c] / vol);
+  if (f.air_fraction == 0.0) return std::max(s.cav_excess[c] / (vol * m.liquid_compliance + wall), fluid::min_gauge(f));
+  return fluid::pressure(f, wall / vol, s.cav_excess[c] / vol);
 }
 
 // Linear (air-free) pressures p = strain x stiffness, floored. Restrict pointers let the compiler vectorise the
@@ -96,7 +102,30 @@ bool leaking(const BrakeParams& bp, int c, double t) { return bp.failed_circuit 
 bool prescribing(const BrakeParams& bp, double t) { return bp.prescribed_wheel >= 0 && t >= bp.prescribed_from_s; }
 
 int valve_mode(const BrakeParams& bp, const BrakeState& s, int w) {
-  return bp.abs.stuck_valve[w] >= 0 ? bp.abs.stuck_valve[w] : s.valve[w];
+  return bp.abs.stuck_valve[w] >= 0 ? bp.abs.stuck_valve[w] : s.abs.valve[w];
+}
+
+// The wheel cylinder's pressure per uptake where it is (air-free: the constants of its inverse).
+double wheel_stiffness(const BrakeModel& m, const BrakeState& s, int w) {
+  const BrakeParams& bp = m.params;
+  if (bp.fluid.air_fraction > 0.0) return 1.0 / fluid::caliper_compliance(bp.fluid, bp.calipers[w], s.p_wheel[w]);
+  const CaliperInverse& k = m.caliper_inverse[w];
+  return k.clearance && s.uptake_m3[w] < k.knee ? k.inv_soft : k.inv_stiff;
+}
+
+// A lumped line's outlet flow Q = alpha + beta p_cavity (outlet_coefficients), apply valve open.
+void lumped_outlet(const BrakeModel& m, const BrakeState& s, int w, double h, double& alpha, double& beta) {
+  const BrakeParams& bp = m.params;
+  const LineGrid& g = m.lines[w];
+  const double q = s.lines[w].lumped_flow, v = q * g.inv_area;
+  const double friction = std::abs(v) < g.turbulent_speed
+                              ? g.laminar_rate
+                              : friction_rate(v, bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s);
+  const double resist = g.inertance * friction + g.valve_beta * std::abs(v) * g.inv_area;
+  // The wheel cylinder's pressure is implicit in the flow too (with its stiffness at the sub-step's start): the
+  // line's LC mode is then stable at any sub-step.
+  beta = 1.0 / (g.inertance_rate + resist + h * wheel_stiffness(m, s, w));
+  alpha = (g.inertance_rate * q - s.p_wheel[w]) * beta;
 }
 
 // Outlet flow of each line at its master-cylinder end as Q = alpha + beta p_cavity (linear in the new cavity
@@ -105,21 +134,15 @@ void outlet_coefficients(const BrakeModel& m, const BrakeState& s, int w, double
   const BrakeParams& bp = m.params;
   alpha = beta = 0.0;
   if (!connected(bp, w)) return;
-  const LineGrid& g = m.lines[w];
-  const LineState& ls = s.lines[w];
   if (bp.distributed_lines) {
-    const double z = ls.z[0];
-    beta = g.area / z;
-    alpha = -g.area * (ls.p[0] - z * ls.v[0]) / z;
+    const LineState& ls = s.lines[w];
+    const double z = ls.z[0], area = m.lines[w].area;
+    beta = area / z;
+    alpha = -area * (ls.p[0] - z * ls.v[0]) / z;
     return;
   }
   if (valve_mode(bp, s, w) != kAbsApply) return;
-  const double q = ls.lumped_flow;
-  const double resist = g.inertance * friction_rate(q / g.area, bp.lines[w].tube_bore_m, bp.fluid.viscosity_m2_s) +
-                        g.valve_beta * std::abs(q) / (g.area * g.area);
-  const double den = g.inertance / h + resist;
-  beta = 1.0 / den;
-  alpha = (g.inertance * q / h - s.p_wheel[w]) / den;
+  lumped_outlet(m, s, w, h, alpha, beta);
 }
 
 // Tandem master cylinder over one sub-step, implicit: primary piston with mass, spring, Coulomb stick-slip seal
@@ -138,7 +161,7 @@ void master_step(const BrakeModel& m, BrakeState& s, double push_N, double h, Pe
     beta[c] += leak_g[c];
     double vol, wall;
     cavity_lumps(m, s, c, vol, wall);
-    const double compliance = vol / cavity_modulus(m, s, c, vol, wall) / h;
+    const double compliance = cavity_uptake(m, s, c, vol, wall) / h;
     const double strain = s.cav_excess[c] / vol;
     b[c] = S * (1.0 + strain) / (compliance + beta[c]);  // p_c = a + b * (displacement rate)
     a[c] = (compliance * s.cav_p[c] - alpha[c]) / (compliance + beta[c]);
@@ -213,7 +236,7 @@ void release_circuit(const BrakeModel& m, BrakeState& s, int c, double h) {
 
 // Return pump: empties the accumulator back into the circuit (line end for distributed, cavity for lumped).
 void pump_step(const BrakeModel& m, BrakeState& s, double h) {
-  if (!s.abs_engaged) return;
+  if (!s.abs.engaged) return;
   const BrakeParams& bp = m.params;
   for (int c = 0; c < 2; ++c) {
     const double q = std::min(bp.abs.pump_flow_m3_s, s.accumulator_m3[c] / h);
@@ -319,42 +342,76 @@ void substep(const BrakeModel& m, BrakeState& s, double push_N, double h) {
 }
 
 // The fastest wheel's circumferential speed: what the controller's reference speed follows.
-double fastest_wheel_speed(const BrakeInputs& in) {
+double fastest_wheel_speed(const BrakeInputs& in, const PerWheel<double>& omega) {
   double fastest = 0.0;
-  for (int w = 0; w < kWheels; ++w) fastest = std::max(fastest, in.omega_radps[w] * in.wheel_radius_m);
+  for (int w = 0; w < kWheels; ++w) fastest = std::max(fastest, omega[w] * in.wheel_radius_m);
   return fastest;
 }
 
-// The controller wakes up with the wheels rolling freely: its estimate starts at their speed.
-void abs_wake(const BrakeParams& bp, BrakeState& s, const BrakeInputs& in) {
-  if (s.ref.v_mps >= 0.0) return;
-  s.ref.v_mps = bp.abs.true_reference ? in.true_speed_mps : fastest_wheel_speed(in);
-  abs_reference_restart(bp.abs, s.ref);
-  const PerWheel<double> omega = abs_control_speeds(bp.abs, in.omega_radps);
-  for (int w = 0; w < kWheels; ++w) s.abs[w].omega_prev = omega[w];
+double torque_capacity(const Caliper& c, double p) {
+  const bool pads_on = p >= c.seal_pressure_Pa || c.pad_clearance_m <= 0.0;
+  return pads_on ? 2.0 * c.pad_mu * std::max(0.0, p) * c.piston_area_m2 * c.effective_radius_m : 0.0;
 }
 
-// One controller tick (every control period), on the wheel speeds of the vehicle step it falls in.
-void abs_tick_all(const BrakeParams& bp, BrakeState& s, const BrakeInputs& in, double period) {
+// Through a step with ticks within it: the capacity's impulse, and each wheel's spin carried on from the step's
+// start for the ticks whose speeds the caller does not know: the tyre and drive torques held, the brake's Coulomb
+// friction at the capacity (a wheel it stops stays held until the capacity falls below the other torques).
+struct WithinStep {
+  PerWheel<double> omega, impulse{}, capacity{}, inv_inertia{}, inertia_rate{};
+  PerWheel<bool> held{};
+  WithinStep(const BrakeModel& m, const BrakeState& s, const BrakeInputs& in) : omega(in.omega_radps) {
+    for (int w = 0; w < kWheels; ++w) {
+      held[w] = omega[w] == 0.0;
+      capacity[w] = torque_capacity(m.params.calipers[w], s.p_wheel[w]);
+      inv_inertia[w] = 1.0 / in.spin_inertia_kgm2[w], inertia_rate[w] = in.spin_inertia_kgm2[w] / m.dt_sub;
+    }
+  }
+  // One hydraulic sub-step (BrakeModel::dt_sub) done.
+  void advance(const BrakeModel& m, const BrakeState& s, const BrakeInputs& in) {
+    const double h = m.dt_sub;
+    for (int w = 0; w < kWheels; ++w) {
+      const double after = torque_capacity(m.params.calipers[w], s.p_wheel[w]), cap = 0.5 * (capacity[w] + after);
+      capacity[w] = after;
+      impulse[w] += cap * h;
+      const double T = in.wheel_torque_Nm[w];
+      const double stop = held[w] ? T : inertia_rate[w] * omega[w] + T;  // the brake torque that holds it over h
+      held[w] = std::abs(stop) <= cap;
+      omega[w] = held[w] ? 0.0 : omega[w] + (T - std::copysign(cap, stop)) * inv_inertia[w] * h;
+    }
+  }
+};
+
+// The controller wakes up with the wheels rolling freely: its estimate starts at their speed.
+void abs_wake(const BrakeParams& bp, AbsController& c, const BrakeInputs& in) {
+  if (c.ref.v_mps >= 0.0) return;
+  c.ref.v_mps = bp.abs.true_reference ? in.true_speed_mps : fastest_wheel_speed(in, in.omega_radps);
+  abs_reference_restart(bp.abs, c.ref);
+  const PerWheel<double> omega = abs_control_speeds(bp.abs, in.omega_radps);
+  for (int w = 0; w < kWheels; ++w) c.channel[w].omega_prev = omega[w];
+}
+
+// One controller tick (every control period), on the wheel speeds and pressures at it.
+void abs_tick_all(const BrakeParams& bp, AbsController& c, const PerWheel<double>& p_wheel, const BrakeInputs& in,
+                  const PerWheel<double>& speeds, double period) {
   const AbsParams& a = bp.abs;
   if (a.true_reference)
-    s.ref.v_mps = in.true_speed_mps;
+    c.ref.v_mps = in.true_speed_mps;
   else
-    abs_reference_update(a, s.ref, fastest_wheel_speed(in), period);
+    abs_reference_update(a, c.ref, fastest_wheel_speed(in, speeds), period);
   // The deceleration is learned within a brake application; without one the prior is the physical bound (a
   // coasting car's 0.3 m/s^2 would make the first cycles of the next application release far too much).
-  if (in.pedal_force_N <= 0.0) abs_reference_restart(a, s.ref);
+  if (in.pedal_force_N <= 0.0) abs_reference_restart(a, c.ref);
   if (!a.enabled) {
-    s.valve.fill(kAbsApply);
+    c.valve.fill(kAbsApply);
     return;
   }
-  const PerWheel<double> omega = abs_control_speeds(a, in.omega_radps);
+  const PerWheel<double> omega = abs_control_speeds(a, speeds);
   for (int w = 0; w < kWheels; ++w) {
-    abs_tick(a, s.abs[w], s.ref.v_mps, omega[w], in.wheel_radius_m, period);
-    s.abs_engaged = s.abs_engaged || s.abs[w].cycles > 0;
-    s.ref.cycled = s.ref.cycled || s.abs[w].phase == kAbsRelease;
+    abs_tick(a, c.channel[w], c.ref.v_mps, omega[w], in.wheel_radius_m, period);
+    c.engaged = c.engaged || c.channel[w].cycles > 0;
+    c.ref.cycled = c.ref.cycled || c.channel[w].phase == kAbsRelease;
   }
-  abs_yaw_moment_delay(a, s.abs, s.p_wheel, s.ref.v_mps, period, s.axle, s.valve);
+  abs_yaw_moment_delay(a, c.channel, p_wheel, c.ref.v_mps, period, c.axle, c.valve);
 }
 
 // Clock comparisons allow this fraction of a sub-step of round-off (k P against n dt_sub, steps x dt).
@@ -387,16 +444,26 @@ struct PushOverStep {
 };
 
 // Whole sub-steps of the hydraulic clock up to the first boundary at or after t (none if it is there already),
-// each with the push at its midpoint.
-void advance_to(const BrakeModel& m, BrakeState& s, const PushOverStep& push, double t) {
+// each with the push at its midpoint; `within` follows them through a step with ticks within it.
+void advance_to(const BrakeModel& m, BrakeState& s, const PushOverStep& push, double t, const BrakeInputs& in,
+                WithinStep* within) {
   const double until = t - kClockTolerance * m.dt_sub;
   while (static_cast<double>(s.sub_steps) * m.dt_sub < until) {
     if (static_cast<double>(s.sub_steps + 1) * m.dt_sub >= until) s.before = sample_of(m, s);  // the last one
     substep(m, s, push.at((static_cast<double>(s.sub_steps) + 0.5) * m.dt_sub), m.dt_sub);
+    if (within) within->advance(m, s, in);
   }
 }
 
 // The outputs at time t, between the last two boundaries of the hydraulic clock (linear in time).
+void controller_outputs(const BrakeParams& bp, const BrakeState& s, const BrakeInputs& in, BrakeOutputs& out) {
+  out.reference_speed_mps = s.abs.ref.v_mps;
+  for (int w = 0; w < kWheels; ++w) {
+    out.abs_mode[w] = valve_mode(bp, s, w);
+    out.slip[w] = abs_slip(bp.abs, s.abs.ref.v_mps, in.omega_radps[w], in.wheel_radius_m);
+  }
+}
+
 void write_outputs(const BrakeModel& m, const BrakeState& s, const BrakeInputs& in, double t, BrakeOutputs& out) {
   const BrakeParams& bp = m.params;
   const HydraulicSample now = sample_of(m, s);
@@ -409,16 +476,12 @@ void write_outputs(const BrakeModel& m, const BrakeState& s, const BrakeInputs& 
   out.pedal_travel_m = at_t(s.before.x1, now.x1) * bp.pedal_ratio;
   out.probe_pressure_Pa = at_t(s.before.probe_p, now.probe_p);
   out.probe_velocity_mps = at_t(s.before.probe_v, now.probe_v);
-  out.reference_speed_mps = s.ref.v_mps;
   for (int w = 0; w < kWheels; ++w) {
-    const Caliper& c = bp.calipers[w];
     const double p = at_t(s.before.p_wheel[w], now.p_wheel[w]);
-    const bool pads_on = p >= c.seal_pressure_Pa || c.pad_clearance_m <= 0.0;
     out.p_wheel_Pa[w] = p;
-    out.torque_capacity_Nm[w] = pads_on ? 2.0 * c.pad_mu * std::max(0.0, p) * c.piston_area_m2 * c.effective_radius_m : 0.0;
-    out.abs_mode[w] = valve_mode(bp, s, w);
-    out.slip[w] = abs_slip(bp.abs, s.ref.v_mps, in.omega_radps[w], in.wheel_radius_m);
+    out.torque_capacity_Nm[w] = torque_capacity(bp.calipers[w], p);
   }
+  controller_outputs(bp, s, in, out);
 }
 
 }  // namespace
@@ -435,21 +498,69 @@ void brakes_init(const BrakeModel& m, BrakeState& s) {
   }
 }
 
-void brakes_advance(const BrakeModel& m, BrakeState& s, const BrakeInputs& in, double dt, BrakeOutputs& out) {
+void brakes_advance(const BrakeModel& m, BrakeState& s, const BrakeInputs& in, double dt, BrakeOutputs& out,
+                    StepTicks* ticks) {
   const BrakeParams& bp = m.params;
   const PushOverStep push{bp, in.t_s, in.pedal_force_N, in.pedal_rate_N_per_s};
-  const double end = in.t_s + dt, period = bp.abs.control_period_s;
-  abs_wake(bp, s, in);
+  const double end = in.t_s + dt, period = bp.abs.control_period_s, tolerance = kClockTolerance * m.dt_sub;
+  abs_wake(bp, s.abs, in);
+  // Ticks after the step's start: the wheels' spin carried through it and the capacity's impulse (WithinStep).
+  std::optional<WithinStep> within;
+  if (brakes_ticks_within(m, s, in.t_s, dt) > 0) within.emplace(m, s, in);
+  WithinStep* follow = within ? &*within : nullptr;
+  if (ticks) ticks->count = 0;
   // Every tick k P in [t, t + dt): the hydraulics are brought to it (a boundary of their clock), then the
   // valves change there.
-  for (double tick = static_cast<double>(s.ticks) * period; tick < end - kClockTolerance * m.dt_sub;
-       tick = static_cast<double>(++s.ticks) * period) {
-    advance_to(m, s, push, tick);
-    abs_tick_all(bp, s, in, period);
+  int k = 0;
+  for (double tick = static_cast<double>(s.abs.ticks) * period; tick < end - tolerance;
+       tick = static_cast<double>(++s.abs.ticks) * period) {
+    advance_to(m, s, push, tick, in, follow);
+    if (tick <= in.t_s + tolerance) {
+      abs_tick_all(bp, s.abs, s.p_wheel, in, in.omega_radps, period);
+      continue;
+    }
+    if (k == kMaxTicksWithinStep) throw std::logic_error("brakes_advance: more ABS ticks within a step than kMaxTicksWithinStep");
+    const bool known = ticks && k < ticks->known;
+    const PerWheel<double> p_seen = s.p_wheel;
+    abs_tick_all(bp, s.abs, s.p_wheel, in, known ? ticks->omega_radps[k] : within->omega, period);
+    if (ticks) {
+      ticks->offset_s[k] = tick - in.t_s, ticks->p_wheel_Pa[k] = p_seen, ticks->impulse_Nms[k] = within->impulse;
+      ticks->valve[k] = s.abs.valve;
+      ticks->count = k + 1;
+    }
+    ++k;
   }
-  advance_to(m, s, push, end);
+  advance_to(m, s, push, end, in, follow);
+  if (ticks && within) ticks->step_impulse_Nms = within->impulse;
   s.t = end;
   write_outputs(m, s, in, end, out);
+}
+
+bool brakes_retick(const BrakeModel& m, const BrakeState& start, const BrakeInputs& in, double dt,
+                   const StepTicks& ticks, BrakeState& s, BrakeOutputs& out) {
+  const BrakeParams& bp = m.params;
+  const double period = bp.abs.control_period_s, tolerance = kClockTolerance * m.dt_sub;
+  AbsController c = start.abs;
+  abs_wake(bp, c, in);
+  for (int k = 0; static_cast<double>(c.ticks) * period < in.t_s + dt - tolerance; ++c.ticks) {
+    if (static_cast<double>(c.ticks) * period <= in.t_s + tolerance) {  // at the step's start: as before
+      abs_tick_all(bp, c, start.p_wheel, in, in.omega_radps, period);
+      continue;
+    }
+    abs_tick_all(bp, c, ticks.p_wheel_Pa[k], in, ticks.omega_radps[k], period);
+    if (c.valve != ticks.valve[k++]) return false;
+  }
+  s.abs = c;
+  controller_outputs(bp, s, in, out);
+  return true;
+}
+
+int brakes_ticks_within(const BrakeModel& m, const BrakeState& s, double t_s, double dt) {
+  const double period = m.params.abs.control_period_s, tolerance = kClockTolerance * m.dt_sub;
+  int n = 0;
+  for (long k = s.abs.ticks; static_cast<double>(k) * period < t_s + dt - tolerance; ++k)
+    n += static_cast<double>(k) * period > t_s + tolerance;
+  return n;
 }
 
 double fluid_volume_stored(const BrakeModel& m, const BrakeState& s) {

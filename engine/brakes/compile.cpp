@@ -53,15 +53,12 @@ double distributed_substep(const BrakeParams& bp, double dt) {
   return dt / best;
 }
 
-// Lumped: explicit wheel-cylinder node against the implicit line flow; resolve its LC period.
-double lumped_substep(const BrakeParams& bp, double dt) {
-  double limit = 5e-4;
-  for (int w = 0; w < kWheels; ++w) {
-    const BrakeLine& l = bp.lines[w];
-    const double inertance = bp.fluid.density_kg_m3 * line_length(l) / area_of(l.tube_bore_m);
-    limit = std::min(limit, 0.25 * std::sqrt(inertance * bp.calipers[w].compliance_m3_per_Pa));
-  }
-  return dt / std::max(1.0, std::ceil(dt / limit - 1e-9));
+// Lumped: the line's flow and the wheel cylinder's pressure implicit together, so the line's LC mode is stable at
+// any sub-step; the sub-step divides the control period and is at most 1 ms (the stops it gives agree with 8 times
+// finer sub-steps and with distributed lines within the ABS cycles' scatter, docs/brakes.md section 4).
+double lumped_substep(double period) {
+  constexpr double kMaxSubstep_s = 1e-3;
+  return period / std::max(1.0, std::ceil(period / kMaxSubstep_s - 1e-9));
 }
 
 LineGrid compile_line(const BrakeParams& bp, int w, double h) {
@@ -72,6 +69,7 @@ LineGrid compile_line(const BrakeParams& bp, int w, double h) {
   g.laminar_rate = 32.0 * bp.fluid.viscosity_m2_s / (l.tube_bore_m * l.tube_bore_m);
   g.turbulent_speed = 2300.0 * bp.fluid.viscosity_m2_s / l.tube_bore_m;
   g.inertance = bp.fluid.density_kg_m3 * line_length(l) / g.area;
+  g.inertance_rate = g.inertance / h, g.inv_area = 1.0 / g.area;
   const int nt = bp.distributed_lines ? segment_cells(tube_crossing_s(bp, l), bp.cfl, h, 2) : 1;
   const int nh =
       bp.distributed_lines && l.hose_length_m > 0.0 ? segment_cells(hose_crossing_s(bp, l), bp.cfl, h, 1) : 0;
@@ -106,10 +104,11 @@ BrakeModel compile_brakes(const BrakeParams& bp) {
   BrakeModel m;
   m.params = bp;
   m.master_area = area_of(bp.master_bore_m);
+  m.liquid_compliance = fluid::liquid_compliance(bp.fluid, 0.0);
   // The hydraulic clock divides the control period, so every valve command starts on a sub-step boundary, and
   // does not depend on the vehicle step (docs/brakes.md section 4).
   const double period = bp.abs.control_period_s;
-  m.dt_sub = bp.distributed_lines ? distributed_substep(bp, period) : lumped_substep(bp, period);
+  m.dt_sub = bp.distributed_lines ? distributed_substep(bp, period) : lumped_substep(period);
   for (int w = 0; w < kWheels; ++w) {
     const bool primary = bp.diagonal_split ? (w == kFL || w == kRR) : (w == kFL || w == kFR);
     const int c = primary ? 0 : 1;

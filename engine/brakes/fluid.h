@@ -74,6 +74,7 @@ inline CaliperInverse caliper_inverse(const BrakeFluid& f, const Caliper& c) {
   k.knee = clearance_volume + fluid * c.seal_pressure_Pa;
   k.soft = clearance_volume / c.seal_pressure_Pa + fluid;
   k.stiff = c.compliance_m3_per_Pa + fluid;
+  k.inv_soft = 1.0 / k.soft, k.inv_stiff = 1.0 / k.stiff;
   return k;
 }
 inline double caliper_pressure_liquid(const BrakeFluid& f, const Caliper& c, const CaliperInverse& k, double uptake) {

@@ -122,9 +122,9 @@ void build_road_of(Model& m, const CaseSource& src, RoadReuse reuse) {
 }
 
 // The step must keep the explicit integration stable on every vehicle's fastest mode (past that bound a run blows
-// up within a few steps), and must not exceed an ABS's control period: the controller reads the wheel speeds once
-// per step, so a longer step holds them over several ticks (the default case's stop from 60 km/h came out 38 %
-// long at 5 ms).
+// up within a few steps). With ABS a step longer than the control period must be a whole number of periods, at most
+// 1 + kMaxTicksWithinStep: the ticks within it are taken again once the step's end is known (docs/brakes.md
+// section 4), which needs each at a known offset of the step and the hydraulics' sub-steps to meet the step's ends.
 void check_steps(const Model& m) {
   const auto refuse = [&m](const char* what, double limit_s, const WorldVehicle& w, const char* why) {
     char msg[300];
@@ -138,8 +138,20 @@ void check_steps(const Model& m) {
       refuse("the stability limit of the explicit integration on", limit.dt_s, w,
              (std::string(limit.mode) + ": its springs, dampers or tyres are too stiff for this step").c_str());
     const AbsParams& abs = w.brakes->abs;
-    if (abs.enabled && m.sim.dt_s > abs.control_period_s * (1 + 1e-9))
-      refuse("the control period of", abs.control_period_s, w, "ABS: it reads the wheel speeds once per step");
+    const double periods = m.sim.dt_s / abs.control_period_s;
+    if (abs.enabled && periods > 1 + 1e-9 && std::abs(periods - std::round(periods)) > 1e-9 * periods) {
+      char msg[300];
+      std::snprintf(msg, sizeof msg, "expected at most the ABS control period of vehicle %s (%.3g s) or a whole "
+                    "number of them (got %.3g s: %.4g periods)", w.name.c_str(), abs.control_period_s, m.sim.dt_s,
+                    periods);
+      fail(m.case_path, "/simulation/dt_s", msg);
+    }
+    constexpr int kMaxPeriods = 1 + kMaxTicksWithinStep;
+    if (abs.enabled && periods > kMaxPeriods + 1e-9) {
+      char what[64];
+      std::snprintf(what, sizeof what, "%d control periods of", kMaxPeriods);
+      refuse(what, kMaxPeriods * abs.control_period_s, w, "ABS");
+    }
   }
 }
 

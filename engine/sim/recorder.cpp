@@ -71,6 +71,7 @@ VehicleRecorder::VehicleRecorder(const Model& m, int vehicle, const VehicleSimSt
   out_.samples.reserve(static_cast<size_t>(total_steps / steps_per_output + 2));
   out_.samples.push_back(make_sample(start, 0.0));
   pos_before_ = start.vehicle_out.position, yaw_before_ = start.vehicle_out.yaw_rad;
+  speed_before_ = start.vehicle_out.speed_mps;
   velocity_before_ = start.vehicle_out.velocity_world;
 }
 
@@ -96,7 +97,10 @@ void VehicleRecorder::brake_on(const VehicleSimState& s, double t_before, double
   if (tot.brake_on_t_s >= 0 || input_t < 0 || input_t >= t) return;
   const double f = std::clamp((input_t - t_before) / dt, 0.0, 1.0);
   const Vec3 at = pos_before_ + f * (v.position - pos_before_);
-  tot.brake_on_t_s = input_t, tot.path_at_brake_m = tot.path_length_m - (1 - f) * v.speed_mps * dt;
+  // The speed linear over the step, as the path's trapezoid (observe) takes it.
+  const double path_before = tot.path_length_m - 0.5 * (speed_before_ + v.speed_mps) * dt;
+  tot.brake_on_t_s = input_t;
+  tot.path_at_brake_m = path_before + f * dt * (speed_before_ + 0.5 * f * (v.speed_mps - speed_before_));
   out_.events.push_back({input_t, EventKind::brake_on, -1, at.x(), at.y(), yaw_before_ + f * (v.yaw_rad - yaw_before_)});
 }
 
@@ -140,13 +144,15 @@ void VehicleRecorder::observe(const VehicleSimState& s, double t_before, double 
   monitor_.record(t, v.position, v.velocity_world, v.yaw_rad, v.accel_body, v.yaw_rate_radps, v.contact_force_N,
                   v.contact_penetration_m);
   RunTotals& tot = out_.totals;
-  tot.path_length_m += v.speed_mps * m_.sim.dt_s;
+  // The trapezoid: the end speed alone (the rectangle rule) fell short by half the speed's change over each step
+  // times dt, a first-order error (0.09 m of an 18 m locked stop at a 10 ms step).
+  tot.path_length_m += 0.5 * (speed_before_ + v.speed_mps) * m_.sim.dt_s;
   tot.max_decel_mps2 = std::max(tot.max_decel_mps2, -v.accel_body.x());
   brake_on(s, t_before, t);
   rim_events(s, t);
   wheels(s, t);
   if (sample) out_.samples.push_back(make_sample(s, t));
-  pos_before_ = v.position, yaw_before_ = v.yaw_rad;
+  pos_before_ = v.position, yaw_before_ = v.yaw_rad, speed_before_ = v.speed_mps;
 }
 
 void VehicleRecorder::observe_rest(const VehicleSimState& s, double t) {

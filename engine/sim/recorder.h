@@ -32,7 +32,7 @@ class VehicleRecorder {
   ImpactMonitor monitor_;
   double brake_input_t_;  // where the pedal schedule first rises above zero (may lie inside a step)
   Vec3 pos_before_{0, 0, 0};
-  double yaw_before_ = 0;
+  double yaw_before_ = 0, speed_before_ = 0;
   bool locked_seen_ = false, abs_seen_ = false;
   PerWheel<double> rim_last_{-1, -1, -1, -1};
   double rest_since_ = -1;

@@ -41,13 +41,18 @@ void init_vehicle(const Model& m, const WorldVehicle& w, VehicleSimState& s, Veh
   }
 }
 
-// The wheel speeds the brakes see come from the state at the step's start.
+// The wheel speeds the brakes see come from the state at the step's start (ticks within the step: see
+// tick_speeds).
 BrakeInputs brake_inputs(const WorldVehicle& w, const VehicleSimState& s, double t_s) {
   BrakeInputs bi;
   bi.t_s = t_s;
   bi.pedal_force_N = s.command.pedal_force_N;
   bi.pedal_rate_N_per_s = s.command.pedal_rate_N_per_s;
-  for (int i = 0; i < kWheels; ++i) bi.omega_radps[i] = s.vehicle_out.wheels[i].omega_radps;
+  for (int i = 0; i < kWheels; ++i) {
+    bi.omega_radps[i] = s.vehicle_out.wheels[i].omega_radps;
+    bi.wheel_torque_Nm[i] = s.vehicle_out.wheels[i].wheel_torque_Nm;
+    bi.spin_inertia_kgm2[i] = w.params().wheel_spin_inertia_kgm2 + s.inputs.drive_inertia_kgm2[i];
+  }
   bi.wheel_radius_m = w.params().wheel_radius_m;
   bi.true_speed_mps = s.vehicle_out.speed_mps;
   return bi;
@@ -62,26 +67,71 @@ void drive_inputs(const WorldVehicle& w, double t_s, VehicleSimState& s) {
   s.inputs.drive_inertia_kgm2 = s.powertrain_out.added_inertia_kgm2;
 }
 
+// The capacity the vehicle's step holds: the mean of its start and end values (either end alone shifts every ABS
+// cycle by dt, a first-order error in the stopping distance); over a step with ticks within it, where the valves
+// switch, the mean of the capacity itself.
+void hold_capacity(const BrakeOutputs& b, const PerWheel<double>& capacity_before, const StepTicks* ticks, double dt,
+                   VehicleInputs& in) {
+  for (int i = 0; i < kWheels; ++i)
+    in.brake_torque_capacity_Nm[i] = ticks ? ticks->step_impulse_Nms[i] / dt
+                                           : 0.5 * (capacity_before[i] + b.torque_capacity_Nm[i]);
+}
+
+// The wheel speeds at the ticks within a step, from the state at its two ends: the tyre's and drive's torque
+// linear between their values there, the brake's as the hydraulics gave it (its impulse up to each tick), and the
+// rest of the end speed's difference spread linearly over the step. A wheel does not turn back through zero.
+void tick_speeds(const BrakeInputs& bi, const VehicleOutputs& end, double dt, StepTicks& b) {
+  b.known = b.count;
+  for (int i = 0; i < kWheels; ++i) {
+    const double w0 = bi.omega_radps[i], w1 = end.wheels[i].omega_radps, I = bi.spin_inertia_kgm2[i];
+    const double T0 = bi.wheel_torque_Nm[i], T1 = end.wheels[i].wheel_torque_Nm;
+    const double turning = w0 != 0.0 ? std::copysign(1.0, w0) : w1 != 0.0 ? std::copysign(1.0, w1) : 0.0;
+    const auto carried = [&](double tau, double impulse) {
+      return w0 + (T0 * tau + (T1 - T0) * tau * tau / (2 * dt) - turning * impulse) / I;
+    };
+    const double rest = w1 - carried(dt, b.step_impulse_Nms[i]);
+    for (int k = 0; k < b.count; ++k) {
+      const double tau = b.offset_s[k];
+      const double w = carried(tau, b.impulse_Nms[k][i]) + tau / dt * rest;
+      b.omega_radps[k][i] = turning * std::max(0.0, turning * w);
+    }
+  }
+}
+
 // One vehicle over one dt from world time t_s: driver (who sees every vehicle's CG at the step's start), brakes,
-// powertrain, then its RK4 step.
+// powertrain, then its RK4 step. With ABS ticks within the step (a step longer than the control period) the ticks
+// first see each wheel's spin carried on under held torques (brakes_advance); once the step's end is known they are
+// taken again with the speeds between its ends (brakes_retick), and when that changes a valve command the brakes and
+// the vehicle's step are taken again from the step's start.
 StepStatus step_vehicle(const Model& m, const WorldVehicle& w, double t_s, const Vec2* positions, VehicleSimState& s,
-                        VehicleScratch& k, DriverScratch& dk) {
+                        VehicleScratch& k, DriverScratch& dk, VehicleState& vehicle_start, BrakeState& brakes_start,
+                        StepTicks& ticks) {
   const double dt = m.sim.dt_s;
   DriverView view = driver_view(s, t_s);
   view.vehicle_positions_m = positions, view.vehicles = static_cast<int>(m.vehicles.size());
   s.command = driver_step(w.driver, w.vehicle_model, view, dt, s.driver, dk);
   const PerWheel<double> capacity_before = s.brake_out.torque_capacity_Nm;
-  brakes_advance(*w.brake_model, s.brakes, brake_inputs(w, s, t_s), dt, s.brake_out);
+  const BrakeInputs bi = brake_inputs(w, s, t_s);
+  StepTicks* within = brakes_ticks_within(*w.brake_model, s.brakes, t_s, dt) > 0 ? &ticks : nullptr;
+  if (within) vehicle_start = s.vehicle, brakes_start = s.brakes, within->known = 0;
+  brakes_advance(*w.brake_model, s.brakes, bi, dt, s.brake_out, within);
   s.pedal_force_N = s.command.pedal_force_N + s.command.pedal_rate_N_per_s * dt;  // at the step's end, as the outputs
 
   s.inputs = VehicleInputs{};
   s.inputs.steering_wheel_rad = s.command.steering_wheel_rad;
   if (s.command.engaged) drive_inputs(w, t_s, s);
-  // The capacity over the step is the mean of its start and end values: either end alone shifts every ABS
-  // cycle by dt, a first-order error in the stopping distance.
-  for (int i = 0; i < kWheels; ++i)
-    s.inputs.brake_torque_capacity_Nm[i] = 0.5 * (capacity_before[i] + s.brake_out.torque_capacity_Nm[i]);
+  hold_capacity(s.brake_out, capacity_before, within, dt, s.inputs);
   StepStatus status = vehicle_step(w.vehicle_model, env_of(m, w), s.inputs, dt, t_s, s.vehicle, k, s.vehicle_out);
+  if (within && status == StepStatus::ok) {
+    tick_speeds(bi, s.vehicle_out, dt, ticks);
+    if (!brakes_retick(*w.brake_model, brakes_start, bi, dt, ticks, s.brakes, s.brake_out)) {
+      s.brakes = brakes_start;
+      brakes_advance(*w.brake_model, s.brakes, bi, dt, s.brake_out, &ticks);
+      s.vehicle = vehicle_start;
+      hold_capacity(s.brake_out, capacity_before, within, dt, s.inputs);
+      status = vehicle_step(w.vehicle_model, env_of(m, w), s.inputs, dt, t_s, s.vehicle, k, s.vehicle_out);
+    }
+  }
   s.brake_diagnostic[0] = '\0';
   if (!brakes_finite(s.brake_out)) {
     status = StepStatus::diverged;
@@ -160,7 +210,10 @@ void init_state(const Model& m, State& s, Scratch& scratch) {
   s = State{};
   s.vehicles.resize(m.vehicles.size());
   scratch = Scratch(m);
-  for (size_t k = 0; k < m.vehicles.size(); ++k) init_vehicle(m, m.vehicles[k], s.vehicles[k], scratch.vehicles[k]);
+  for (size_t k = 0; k < m.vehicles.size(); ++k) {
+    init_vehicle(m, m.vehicles[k], s.vehicles[k], scratch.vehicles[k]);
+    scratch.brakes_start[k] = s.vehicles[k].brakes;  // sized once: a step's copy allocates nothing
+  }
   for (size_t i = 0; i < m.vehicles.size(); ++i)
     for (size_t j = i + 1; j < m.vehicles.size(); ++j) {
       PairState ps;
@@ -181,7 +234,8 @@ StepStatus step(const Model& m, State& s, Scratch& scratch) {
   for (size_t k = 0; k < m.vehicles.size(); ++k) {
     if (!s.pairs.empty()) scratch.step_start[k] = s.vehicles[k].vehicle;
     const StepStatus status = step_vehicle(m, m.vehicles[k], s.t_s, positions.data(), s.vehicles[k], scratch.vehicles[k],
-                                               scratch.drivers[k]);
+                                           scratch.drivers[k], scratch.step_start[k], scratch.brakes_start[k],
+                                           scratch.ticks[k]);
     // Divergence outranks a lost ground: the first vehicle of the worse kind is the one reported.
     if (status != StepStatus::ok && (world == StepStatus::ok || (world == StepStatus::no_ground && status == StepStatus::diverged)))
       world = status, s.failed_vehicle = static_cast<int>(k);

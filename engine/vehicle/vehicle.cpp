@@ -633,6 +633,7 @@ void fill_outputs(const Ctx& c, const VehicleState& s, const Eval& ev, VehicleOu
     o.y_m = we.contact.y();
     o.steer_rad = w < 2 ? c.steer[w] : 0.0;
     o.brake_torque_Nm = we.brake;
+    o.wheel_torque_Nm = we.torque_other;
     o.in_contact = we.contact_on;
     o.on_mesh = we.ground.on_mesh;
     o.rim_contact = we.tyre_defl > c.p.rim_contact_deflection_m;

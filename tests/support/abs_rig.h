@@ -101,7 +101,7 @@ struct Rig {
         v -= h * fx_total / mass_kg;
       }
       t += dt_s;
-      bool cycling = s.abs_engaged && s.ref.v_mps > bp.abs.min_speed_mps;
+      bool cycling = s.abs.engaged && s.abs.ref.v_mps > bp.abs.min_speed_mps;
       for (int w = 0; w < kWheels; ++w) {
         const double slip = std::clamp(1.0 - omega[w] * radius_m / v, 0.0, 1.0);
         if (v > 10.0 / 3.6 && t > pedal_ramp_s) r.max_slip_above_10kmh = std::max(r.max_slip_above_10kmh, slip);

@@ -66,6 +66,16 @@ struct AbsReference {
   bool cycled = false;  // a release in this brake application: the learned slope bounds the estimate
 };
 
+// Everything the controller keeps from tick to tick: a plain value (a copy is a checkpoint).
+struct AbsController {
+  PerWheel<AbsChannel> channel;
+  AbsAxleState axle;
+  PerWheel<int> valve{};  // valve command after the axle coordination (AbsMode)
+  AbsReference ref;
+  bool engaged = false;   // a channel has cycled
+  long ticks = 0;         // ticks done: the next is at ticks x control_period_s
+};
+
 // The reference speed after elapsed_s, following the fastest wheel with a slope bounded by ref_decel_max and, once
 // the controller has cycled in this application (ref.cycled), by the deceleration it learned (AbsParams).
 void abs_reference_update(const AbsParams& a, AbsReference& ref, double v_candidate, double elapsed_s);

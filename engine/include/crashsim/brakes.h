@@ -14,7 +14,11 @@ struct BrakeInputs {
   double t_s = 0;             // the step's start on the caller's clock (steps x dt): the controller ticks at k P
   double pedal_force_N = 0;
   double pedal_rate_N_per_s = 0;  // the pedal is linear over the step (0: held)
-  PerWheel<double> omega_radps{};
+  PerWheel<double> omega_radps{};  // at the step's start
+  // For the ticks within a step whose speeds the caller does not give (StepTicks): the tyre's and the drive's
+  // torque on each wheel at the step's start, and each wheel's spin inertia.
+  PerWheel<double> wheel_torque_Nm{};
+  PerWheel<double> spin_inertia_kgm2{1.0, 1.0, 1.0, 1.0};
   double wheel_radius_m = 0.3;
   double true_speed_mps = 0;  // for the ABS option that bypasses the reference-speed estimate
 };
@@ -29,6 +33,26 @@ struct BrakeOutputs {
   double p_secondary_Pa = 0;      // secondary cavity
   double reference_speed_mps = 0;  // the ABS controller's estimate (or the true speed)
   PerWheel<double> slip{};         // slip as the ABS controller sees it, eq. (9)
+};
+
+// A vehicle step longer than the control period has ABS ticks within it (after its start): at most this many.
+constexpr int kMaxTicksWithinStep = 8;
+
+// The ticks within a step (docs/brakes.md section 4): what the caller knows of them, and what the step did there.
+struct StepTicks {
+  // In: the wheel speeds at the first `known` ticks, in order. At the others each wheel's spin is carried on from
+  // the step's start under BrakeInputs::wheel_torque_Nm held and its brake's Coulomb friction at the capacity the
+  // hydraulics give.
+  int known = 0;
+  std::array<PerWheel<double>, kMaxTicksWithinStep> omega_radps{};
+  // Out: how many; each one's offset from the step's start, the wheel pressures it saw, the valve commands it gave
+  // and the torque capacity's impulse from the step's start to it; the impulse over the whole step (the hydraulic
+  // sub-steps' trapezoids).
+  int count = 0;
+  std::array<double, kMaxTicksWithinStep> offset_s{};
+  std::array<PerWheel<double>, kMaxTicksWithinStep> p_wheel_Pa{}, impulse_Nms{};
+  std::array<PerWheel<int>, kMaxTicksWithinStep> valve{};
+  PerWheel<double> step_impulse_Nms{};
 };
 
 struct BrakeFluid {
@@ -112,12 +136,14 @@ struct LineGrid {
   double laminar_rate = 0;               // Hagen-Poiseuille friction as a velocity decay rate, 1/s
   double turbulent_speed = 0;            // Re 2300: Blasius friction above it
   double inertance = 0;                  // lumped: rho L / A
+  double inertance_rate = 0, inv_area = 0;  // lumped: the inertance over the sub-step; 1 / A
 };
 
 // An air-free caliper's uptake(p) is piecewise linear: the constants of its inverse (brakes/fluid.h).
 struct CaliperInverse {
   double knee = 0;             // uptake at the seal pressure, m^3
   double soft = 0, stiff = 0;  // uptake per pascal below the knee (clearance stroke) and above it (pads, body)
+  double inv_soft = 0, inv_stiff = 0;
   bool clearance = false;      // a clearance stroke before the pads touch
 };
 
@@ -135,6 +161,7 @@ struct BrakeModel {
   // Per circuit, the cavity fluid's strain per pascal and its modulus where they are constants of the run (an
   // air-free fluid and no lumped line walls, as with distributed lines), else 0: evaluated at each sub-step.
   std::array<double, 2> cavity_compliance{}, cavity_modulus{};
+  double liquid_compliance = 0;  // the fluid's strain per pascal without air, (1 - air) / K
   PerWheel<CaliperInverse> caliper_inverse{};
   std::array<int, 2> pump_outlets{};     // connected lines per circuit (the pump feeds their wheel ends)
 };
@@ -157,7 +184,6 @@ struct HydraulicSample {
 struct BrakeState {
   double t = 0;                          // the time the outputs describe: the end of the last vehicle step
   long sub_steps = 0;                    // hydraulic sub-steps done: the hydraulics are at sub_steps x dt_sub
-  long ticks = 0;                        // controller ticks done: the next is at ticks x control_period_s
   HydraulicSample before;                // at the boundary one sub-step before the hydraulics' time
   double x1 = 0, u1 = 0, x2 = 0, u2 = 0;  // primary and floating piston positions and velocities
   std::array<double, 2> cav_excess{};    // cavity excess volume V*eps(p), m^3
@@ -166,11 +192,7 @@ struct BrakeState {
   double leaked_m3 = 0, prescribed_m3 = 0;
   PerWheel<LineState> lines;
   PerWheel<double> uptake_m3{}, p_wheel{};  // caliper fluid uptake and pressure
-  PerWheel<AbsChannel> abs;
-  AbsAxleState axle;
-  PerWheel<int> valve{};                 // valve command after the axle coordination (AbsMode)
-  AbsReference ref;
-  bool abs_engaged = false;
+  AbsController abs;
 };
 
 // Compiles the parameters (allocates). The sub-step and grids follow from the control period, not from the
@@ -178,10 +200,19 @@ struct BrakeState {
 BrakeModel compile_brakes(const BrakeParams&);
 void brakes_init(const BrakeModel&, BrakeState&);  // allocates the state's grids
 // Advances the brake system over the vehicle step [in.t_s, in.t_s + dt]: the controller ticks at every k P in
-// it (with the wheel speeds of the step's start), the hydraulics run whole sub-steps of their own clock up to
-// the first boundary at or after the step's end, and the outputs are interpolated to the step's end.
-// Never allocates. Reentrant.
-void brakes_advance(const BrakeModel&, BrakeState&, const BrakeInputs&, double dt, BrakeOutputs&);
+// it (at the step's start with its wheel speeds, within it as `ticks` says, which records them), the hydraulics
+// run whole sub-steps of their own clock up to the first boundary at or after the step's end, and the outputs are
+// interpolated to the step's end. At most kMaxTicksWithinStep ticks within the step. Never allocates. Reentrant.
+void brakes_advance(const BrakeModel&, BrakeState&, const BrakeInputs&, double dt, BrakeOutputs&,
+                    StepTicks* ticks = nullptr);
+// The controller's ticks within the step again after brakes_advance took it from `start` to `s` (`ticks` as it
+// recorded them), with the wheel speeds at them now given in ticks.omega_radps (all ticks known) and the pressures
+// the step had there. When every valve command comes out as before the hydraulics stand, `s` and its outputs `out`
+// take this pass's controller state and the result is true; otherwise nothing changes.
+bool brakes_retick(const BrakeModel&, const BrakeState& start, const BrakeInputs&, double dt, const StepTicks& ticks,
+                   BrakeState& s, BrakeOutputs& out);
+// The controller's ticks after the step's start within the step [t_s, t_s + dt) that brakes_advance would take.
+int brakes_ticks_within(const BrakeModel&, const BrakeState&, double t_s, double dt);
 
 // Physics helpers shared with the tests and docs (pure functions).
 double fluid_strain(const BrakeFluid& f, double wall_compliance_per_Pa, double p_Pa);  // eps(p)

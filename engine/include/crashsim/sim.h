@@ -42,15 +42,19 @@ struct Scratch {
   std::vector<VehicleScratch> vehicles;  // as Model::vehicles: first RK stage, tyre curve memos, ground hints
   std::vector<DriverScratch> drivers;    // as Model::vehicles: path search hints
   std::vector<VehicleState> step_start;  // as Model::vehicles: within a step, each state at its start
+  std::vector<BrakeState> brakes_start;  // likewise, each brake system's (a step with ABS ticks within it) ...
+  std::vector<StepTicks> ticks;          // ... and those ticks
   Scratch() = default;
   explicit Scratch(const Model& m)
-      : vehicles(m.vehicles.size()), drivers(m.vehicles.size()), step_start(m.vehicles.size()) {}
+      : vehicles(m.vehicles.size()), drivers(m.vehicles.size()), step_start(m.vehicles.size()),
+        brakes_start(m.vehicles.size()), ticks(m.vehicles.size()) {}
 };
 
 // The state at t = 0 (every vehicle settled on the road); `k` is sized for m and reset.
 void init_state(const Model& m, State& s, Scratch& k);
 // Advances one dt: for each vehicle its driver, brakes (sub-stepped) with the wheel speeds at the step's start,
-// then its RK4 step; then the contacts between vehicles. `k` is Scratch(m) or the one the previous step used.
+// then its RK4 step (a step with ABS ticks within it: the brakes again with the wheel speeds at them, docs/brakes.md
+// section 4); then the contacts between vehicles. `k` is Scratch(m) or the one the previous step used.
 // Allocates nothing.
 StepStatus step(const Model& m, State& s, Scratch& k);
 

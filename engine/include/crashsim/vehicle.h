@@ -90,6 +90,7 @@ struct WheelOutputs {
   double zc_m = 0;                      // height of the bottom node
   double x_m = 0, y_m = 0;              // contact point, world
   double steer_rad = 0, brake_torque_Nm = 0;
+  double wheel_torque_Nm = 0;  // the tyre's and the drive's torque on the wheel (besides the brake)
   bool in_contact = true, on_mesh = true;
   bool rim_contact = false;      // the tyre is bottomed on the rim
   double tyre_deflection_m = 0;  // radial, compression positive
