@@ -51,7 +51,7 @@ BrakeInputs brake_inputs(const WorldVehicle& w, const VehicleSimState& s, double
   for (int i = 0; i < kWheels; ++i) {
     bi.omega_radps[i] = s.vehicle_out.wheels[i].omega_radps;
     bi.wheel_torque_Nm[i] = s.vehicle_out.wheels[i].wheel_torque_Nm;
-    bi.spin_inertia_kgm2[i] = w.params().wheel_spin_inertia_kgm2 + s.inputs.drive_inertia_kgm2[i];
+    bi.spin_inertia_kgm2[i] = wheel_spin_inertia(w.params(), s.inputs, i);
   }
   bi.wheel_radius_m = w.params().wheel_radius_m;
   bi.true_speed_mps = s.vehicle_out.speed_mps;

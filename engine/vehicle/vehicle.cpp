@@ -168,11 +168,8 @@ struct Ctx {
   std::array<double, 2> steer;  // front left, front right road-wheel angles
   bool frozen_spin = false;     // init: wheel spin and horizontal motion held
   std::array<SinCos, 2> steer_sc{sin_cos(steer[0]), sin_cos(steer[1])};
-  // Each wheel's spin inertia with what the closed clutch couples to it (the engine, through the gears).
-  PerWheel<double> spin_inertia{p.wheel_spin_inertia_kgm2 + in.drive_inertia_kgm2[0],
-                                p.wheel_spin_inertia_kgm2 + in.drive_inertia_kgm2[1],
-                                p.wheel_spin_inertia_kgm2 + in.drive_inertia_kgm2[2],
-                                p.wheel_spin_inertia_kgm2 + in.drive_inertia_kgm2[3]};
+  PerWheel<double> spin_inertia{wheel_spin_inertia(p, in, 0), wheel_spin_inertia(p, in, 1),
+                                wheel_spin_inertia(p, in, 2), wheel_spin_inertia(p, in, 3)};
   PerWheel<double> spin_inertia_per_dt{spin_inertia[0] / dt, spin_inertia[1] / dt, spin_inertia[2] / dt,
                                        spin_inertia[3] / dt};
   PerWheel<double> inv_spin_inertia{1.0 / spin_inertia[0], 1.0 / spin_inertia[1], 1.0 / spin_inertia[2],

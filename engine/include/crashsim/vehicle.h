@@ -77,6 +77,11 @@ struct VehicleInputs {
   PerWheel<double> drive_inertia_kgm2{};  // spin inertia the driveline adds to each wheel (closed clutch)
 };
 
+// Wheel w's spin inertia with what the closed clutch couples to it (the engine, through the gears).
+inline double wheel_spin_inertia(const VehicleParams& p, const VehicleInputs& in, int w) {
+  return p.wheel_spin_inertia_kgm2 + in.drive_inertia_kgm2[w];
+}
+
 struct VehicleEnv {
   const Terrain* terrain = nullptr;
   const BodyContact* contact = nullptr;  // guardrails; may be null
